@@ -1,0 +1,163 @@
+//! Frames, Euler poses and the one conversion from JSBSim body axes to the
+//! platform frame (SPEC section 1).
+//!
+//! * Platform frame **P**: x forward, y left, z up.
+//!   `R = Rz(yaw α) · Ry(pitch β) · Rx(roll γ)`; positive pitch tips the nose
+//!   down, positive roll lifts the left side.
+//! * JSBSim body frame **B**: x forward, y right, z down, so
+//!   `v_P = diag(1, −1, −1) · v_B` and the Euler angles map
+//!   `γ = φ_jsb`, `β = −θ_jsb`, `α = −ψ_jsb`.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A 3-vector of `f64` (units given where it is used).
+pub type Vec3 = Vector3<f64>;
+
+/// Standard gravity, m/s².
+pub const G0: f64 = 9.806_65;
+
+/// An orientation as Z-Y-X Euler angles in the platform frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EulerPose {
+    /// Yaw α about +z (up), rad; positive turns the nose left.
+    pub yaw: f64,
+    /// Pitch β about +y (left), rad; positive tips the nose down.
+    pub pitch: f64,
+    /// Roll γ about +x (forward), rad; positive lifts the left side.
+    pub roll: f64,
+}
+
+impl EulerPose {
+    /// The level, forward-facing home pose.
+    pub const HOME: EulerPose = EulerPose {
+        yaw: 0.0,
+        pitch: 0.0,
+        roll: 0.0,
+    };
+
+    /// A pose from yaw, pitch and roll in radians.
+    pub const fn new(yaw: f64, pitch: f64, roll: f64) -> Self {
+        Self { yaw, pitch, roll }
+    }
+
+    /// A pose from yaw, pitch and roll in degrees.
+    pub fn from_degrees(yaw: f64, pitch: f64, roll: f64) -> Self {
+        Self::new(yaw.to_radians(), pitch.to_radians(), roll.to_radians())
+    }
+
+    /// Whether all three angles are finite.
+    pub fn is_finite(&self) -> bool {
+        self.yaw.is_finite() && self.pitch.is_finite() && self.roll.is_finite()
+    }
+
+    /// The rotation matrix `Rz(α) · Ry(β) · Rx(γ)` (body to platform frame).
+    pub fn rotation(&self) -> Matrix3<f64> {
+        rotation_zyx(self.yaw, self.pitch, self.roll)
+    }
+}
+
+/// `Rz(yaw) · Ry(pitch) · Rx(roll)`, angles in radians.
+///
+/// ```
+/// use cueing::frames::rotation_zyx;
+/// // Positive pitch tips the nose (x axis) down (toward −z).
+/// let r = rotation_zyx(0.0, 0.1, 0.0);
+/// assert!(r[(2, 0)] < 0.0);
+/// ```
+#[inline]
+pub fn rotation_zyx(yaw: f64, pitch: f64, roll: f64) -> Matrix3<f64> {
+    let (sa, ca) = yaw.sin_cos();
+    let (sb, cb) = pitch.sin_cos();
+    let (sg, cg) = roll.sin_cos();
+    Matrix3::new(
+        ca * cb,
+        ca * sb * sg - sa * cg,
+        ca * sb * cg + sa * sg,
+        sa * cb,
+        sa * sb * sg + ca * cg,
+        sa * sb * cg - ca * sg,
+        -sb,
+        cb * sg,
+        cb * cg,
+    )
+}
+
+/// Maps a vector from JSBSim body axes (x fwd, y right, z down) to the
+/// platform frame (x fwd, y left, z up): `diag(1, −1, −1) · v`.
+///
+/// ```
+/// use cueing::frames::{body_to_platform, Vec3};
+/// // At rest JSBSim reports about −1 g of specific force on body z;
+/// // in the platform frame that is +1 g on z (up).
+/// let f = body_to_platform(Vec3::new(0.0, 0.0, -9.81));
+/// assert_eq!(f, Vec3::new(0.0, 0.0, 9.81));
+/// ```
+#[inline]
+pub fn body_to_platform(v_body: Vec3) -> Vec3 {
+    Vec3::new(v_body.x, -v_body.y, -v_body.z)
+}
+
+/// Maps JSBSim Euler angles (φ roll, θ pitch, ψ heading; rad) to a platform
+/// pose: `γ = φ`, `β = −θ`, `α = −ψ`.
+#[inline]
+pub fn jsbsim_euler_to_platform(phi: f64, theta: f64, psi: f64) -> EulerPose {
+    EulerPose::new(-psi, -theta, phi)
+}
+
+/// What the cueing consumes at one instant, already in the platform frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MotionInput {
+    /// Specific force at the pilot's head, platform frame, m/s² (gravity
+    /// included: about `[0, 0, +9.81]` at rest).
+    pub specific_force: Vec3,
+    /// Body angular velocity in the platform frame, rad/s.
+    pub angular_velocity: Vec3,
+}
+
+impl MotionInput {
+    /// Builds the platform-frame input from JSBSim body-axis quantities:
+    /// specific force at the head (m/s², body axes) and body rates
+    /// `p, q, r` (rad/s).
+    ///
+    /// This is the single place where body axes become platform axes.
+    #[inline]
+    pub fn from_jsbsim_body(specific_force_body: Vec3, pqr: Vec3) -> Self {
+        Self {
+            specific_force: body_to_platform(specific_force_body),
+            angular_velocity: body_to_platform(pqr),
+        }
+    }
+
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.specific_force.iter().all(|v| v.is_finite())
+            && self.angular_velocity.iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positive_roll_lifts_left_side() {
+        // The left wing tip (+y) goes up (+z) for positive roll.
+        let r = rotation_zyx(0.0, 0.0, 0.2);
+        let left = r * Vec3::new(0.0, 1.0, 0.0);
+        assert!(left.z > 0.0);
+    }
+
+    #[test]
+    fn rates_map_with_signs() {
+        let m = MotionInput::from_jsbsim_body(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(m.specific_force, Vec3::new(1.0, -2.0, -3.0));
+        assert_eq!(m.angular_velocity, Vec3::new(0.1, -0.2, -0.3));
+    }
+
+    #[test]
+    fn euler_mapping_signs() {
+        let p = jsbsim_euler_to_platform(0.1, 0.2, 0.3);
+        assert_eq!(p, EulerPose::new(-0.3, -0.2, 0.1));
+    }
+}

@@ -1,0 +1,16 @@
+//! Motion cueing and platform kinematics for rotation-only motion seats.
+//!
+//! Everything here is pure math: no I/O, no threads, and no allocation in the
+//! per-step functions. SI units throughout (metres, radians, seconds, m/s²,
+//! rad/s); the unit of every field is in its doc.
+//!
+//! Frames follow `SPEC.md` section 1: the platform frame P has x forward,
+//! y left, z up; orientation is Z-Y-X Euler angles (yaw α, pitch β, roll γ)
+//! with positive pitch tipping the nose **down** and positive roll lifting the
+//! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.
+
+pub mod bounds;
+pub mod frames;
+
+pub use bounds::{BoxWorkspace, Interval, Workspace};
+pub use frames::{EulerPose, Vec3};
