@@ -1,1 +1,50 @@
-fn main() {}
+//! `bridge`: the command-line front end of the motion-seat bridge.
+//!
+//! Subcommands fly JSBSim scenarios headless, design the platform and (later)
+//! drive the cabinet. Only this binary uses `anyhow`; the library returns
+//! typed errors.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Flight-simulator bridge for rotation-only motion seats.
+#[derive(Debug, Parser)]
+#[command(name = "bridge", version, about, long_about = None)]
+struct Cli {
+    /// Log level for the bridge and JSBSim's own messages
+    /// (error, warn, info, debug, trace). `RUST_LOG` overrides it.
+    #[arg(long, global = true, default_value = "warn")]
+    log_level: String,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Fly a JSBSim script headless and write its vehicle trace.
+    Fly(cmd::fly::FlyArgs),
+    /// Optimise the platform geometry (spread angle and more) with the GA.
+    Design(cmd::design::DesignArgs),
+    /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
+    Workspace(cmd::design::WorkspaceArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    bridge::logging::init(&cli.log_level);
+    let result = match cli.command {
+        Command::Fly(args) => cmd::fly::run(args),
+        Command::Design(args) => cmd::design::run_design(args),
+        Command::Workspace(args) => cmd::design::run_workspace(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

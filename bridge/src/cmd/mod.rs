@@ -1,0 +1,4 @@
+//! The subcommands of the `bridge` binary.
+
+pub mod design;
+pub mod fly;
