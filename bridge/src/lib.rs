@@ -2,3 +2,4 @@
 //! dynamics to motor commands, and the reports.
 
 pub mod logging;
+pub mod plot;

@@ -1,0 +1,1 @@
+//! SVG plots for reports and the design tool (being written).
