@@ -10,7 +10,14 @@
 //! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.
 
 pub mod bounds;
+pub mod filters;
 pub mod frames;
+pub mod params;
+pub mod roma;
+pub mod stage;
+pub mod washout;
 
 pub use bounds::{BoxWorkspace, Interval, Workspace};
 pub use frames::{EulerPose, Vec3};
+pub use params::{Algorithm, CueingParams};
+pub use stage::{Cueing, CueingOutput, StepDiagnostics};

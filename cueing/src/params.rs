@@ -1,0 +1,395 @@
+//! Motion-cueing parameters: one serde-deserialisable struct with
+//! documented units, literature defaults and validation that names the field.
+//!
+//! Defaults follow the classical washout practice of Reid & Nahon (1985):
+//! second-order high-passes with unit damping and break frequencies of a few
+//! rad/s for the specific-force onset channel, a low-pass tilt channel
+//! rate-limited to the tilt-rate perception threshold (≈ 3°/s, Groen & Bles
+//! 2004), and a yaw indifference threshold of 2°/s. The platform numbers
+//! (head height 0.9 m, rate and acceleration bounds) are the SPEC's seat; the
+//! ROMA weights `K_p`, `K_e` are this project's choice (the dissertation gives
+//! no values) and are tuned for the 10 ms period.
+
+use crate::filters::FilterError;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A parameter that failed validation; `field` is its path in
+/// [`CueingParams`] (as in the TOML/JSON file).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    /// The value is out of its allowed range.
+    #[error("parameter `{field}` = {value}: {reason}")]
+    Invalid {
+        /// Dotted path of the field, e.g. `onset.hp_freq_rad_s`.
+        field: &'static str,
+        /// The offending value (in the field's unit).
+        value: f64,
+        /// What is required.
+        reason: &'static str,
+    },
+    /// A filter built from the named fields could not be discretised.
+    #[error("filter from `{field}`: {source}")]
+    Filter {
+        /// Dotted path of the (first) field involved.
+        field: &'static str,
+        /// The filter's complaint.
+        #[source]
+        source: FilterError,
+    },
+}
+
+/// Which cueing chain runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// The classical linear washout alone (its command `b`), still clamped
+    /// to the workspace, rate and acceleration bounds for what is sent.
+    Clwf,
+    /// The full chain of the dissertation's Fig. 8: CLWF, YWF, ROMA, AWF.
+    #[default]
+    Roma,
+}
+
+/// The onset (high-frequency specific force) channel, shared by x and y.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OnsetParams {
+    /// Gain on the high-passed specific force, dimensionless, in (0, 1]
+    /// (SPEC 5.1: the onset demand must fit the workspace). Default 0.5.
+    pub gain: f64,
+    /// Natural frequency of the 2nd-order high-pass, rad/s. Default 2.5.
+    pub hp_freq_rad_s: f64,
+    /// Damping ratio of the 2nd-order high-pass. Default 1.0.
+    pub hp_damping: f64,
+    /// Break frequency of the cascaded 1st-order washout, rad/s. Default 0.5.
+    pub washout_freq_rad_s: f64,
+}
+
+impl Default for OnsetParams {
+    fn default() -> Self {
+        Self {
+            gain: 0.5,
+            hp_freq_rad_s: 2.5,
+            hp_damping: 1.0,
+            washout_freq_rad_s: 0.5,
+        }
+    }
+}
+
+/// The tilt-coordination (sustained specific force) channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TiltParams {
+    /// Tilt scale `k_s`, dimensionless (tilt = `k_s·â_lp/g` rad). Default 1.0.
+    pub ks: f64,
+    /// Natural frequency of the 2nd-order low-pass, rad/s. Default 2.5.
+    pub lp_freq_rad_s: f64,
+    /// Damping ratio of the low-pass. Default 1.0.
+    pub lp_damping: f64,
+    /// Tilt-rate limit, rad/s (perception threshold). Default 3°/s.
+    pub rate_limit_rad_s: f64,
+}
+
+impl Default for TiltParams {
+    fn default() -> Self {
+        Self {
+            ks: 1.0,
+            lp_freq_rad_s: 2.5,
+            lp_damping: 1.0,
+            rate_limit_rad_s: 3f64.to_radians(),
+        }
+    }
+}
+
+/// The angular-rate channel: 2nd-order high-passes on the body rates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RotationParams {
+    /// Natural frequency of the pitch and roll rate high-pass, rad/s.
+    /// Default 1.0.
+    pub pitch_roll_hp_freq_rad_s: f64,
+    /// Natural frequency of the yaw rate high-pass, rad/s. Default 0.5.
+    pub yaw_hp_freq_rad_s: f64,
+    /// Damping ratio of the rate high-passes. Default 1.0.
+    pub hp_damping: f64,
+}
+
+impl Default for RotationParams {
+    fn default() -> Self {
+        Self {
+            pitch_roll_hp_freq_rad_s: 1.0,
+            yaw_hp_freq_rad_s: 0.5,
+            hp_damping: 1.0,
+        }
+    }
+}
+
+/// ROMA's weighting `W = K_p·|â_hp|·exp(−K_e·|θ_k|)` (3.16).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RomaParams {
+    /// `K_p`, s²/m (W is dimensionless, `â_hp` the scaled onset demand in
+    /// m/s²). Default 100.
+    pub kp: f64,
+    /// `K_e`, 1/rad. Default 10.
+    pub ke: f64,
+}
+
+impl Default for RomaParams {
+    fn default() -> Self {
+        Self {
+            kp: 100.0,
+            ke: 10.0,
+        }
+    }
+}
+
+/// Bounds the cueing imposes on the commanded cockpit angles beyond the
+/// workspace's position intervals.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LimitParams {
+    /// Yaw rate bound `ω_z,bound`, rad/s. Default 1.5.
+    pub yaw_rate_rad_s: f64,
+    /// Pitch and roll rate bound `ω_bound`, rad/s (the smaller of this and the
+    /// workspace's `rate_limits` is used). Default 1.0.
+    pub pitch_roll_rate_rad_s: f64,
+    /// Yaw acceleration bound `α_z,bound`, rad/s² (SPEC 5.1). Default 4.0.
+    pub yaw_accel_rad_s2: f64,
+    /// Pitch and roll acceleration bound `α_bound`, rad/s² (SPEC 5.1).
+    /// Default 6.0 (≈ 5.4 m/s² at a 0.9 m head height).
+    pub pitch_roll_accel_rad_s2: f64,
+}
+
+impl Default for LimitParams {
+    fn default() -> Self {
+        Self {
+            yaw_rate_rad_s: 1.5,
+            pitch_roll_rate_rad_s: 1.0,
+            yaw_accel_rad_s2: 4.0,
+            pitch_roll_accel_rad_s2: 6.0,
+        }
+    }
+}
+
+/// Yaw and adaptive washout (3.54–3.58).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WashoutParams {
+    /// Yaw indifference threshold `ω_z,indiff`, rad/s: below it the yaw
+    /// returns home at this rate. Default 2°/s.
+    pub yaw_indifference_rad_s: f64,
+    /// Software bounds as a fraction of the workspace interval ends,
+    /// dimensionless in (0, 1]: beyond `fraction·hi` (or `fraction·lo`) a
+    /// pitch or roll may not move further outward, and the yaw returns home at
+    /// the indifference rate. Default 0.9.
+    pub software_bound_fraction: f64,
+    /// Anti-hunting snap `ε`, rad: a washing-out yaw within ε of home (or
+    /// crossing it) is set to 0. Default 1e-4.
+    pub snap_epsilon_rad: f64,
+}
+
+impl Default for WashoutParams {
+    fn default() -> Self {
+        Self {
+            yaw_indifference_rad_s: 2f64.to_radians(),
+            software_bound_fraction: 0.9,
+            snap_epsilon_rad: 1e-4,
+        }
+    }
+}
+
+/// Every parameter of the cueing stage.
+///
+/// ```
+/// use cueing::params::{Algorithm, CueingParams};
+/// let p: CueingParams = toml::from_str("period_s = 0.001\nalgorithm = \"clwf\"\n[onset]\ngain = 0.3\n").unwrap();
+/// assert_eq!(p.algorithm, Algorithm::Clwf);
+/// assert_eq!(p.onset.gain, 0.3);
+/// assert_eq!(p.tilt, Default::default());
+/// p.validate().unwrap();
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CueingParams {
+    /// Which chain runs. Default `roma`.
+    pub algorithm: Algorithm,
+    /// Control period `T`, s. Default 0.01 (the dissertation's cabinet).
+    pub period_s: f64,
+    /// Pilot's head height above the pivot for pitch, `ℓ_pitch`, m.
+    /// Default 0.9.
+    pub head_height_pitch_m: f64,
+    /// Pilot's head height above the pivot for roll, `ℓ_roll`, m.
+    /// Default 0.9.
+    pub head_height_roll_m: f64,
+    /// Onset channel.
+    pub onset: OnsetParams,
+    /// Tilt coordination.
+    pub tilt: TiltParams,
+    /// Angular-rate channel.
+    pub rotation: RotationParams,
+    /// ROMA weighting.
+    pub roma: RomaParams,
+    /// Rate and acceleration bounds.
+    pub limits: LimitParams,
+    /// Yaw and adaptive washout.
+    pub washout: WashoutParams,
+}
+
+impl Default for CueingParams {
+    fn default() -> Self {
+        Self {
+            algorithm: Algorithm::Roma,
+            period_s: 0.01,
+            head_height_pitch_m: 0.9,
+            head_height_roll_m: 0.9,
+            onset: OnsetParams::default(),
+            tilt: TiltParams::default(),
+            rotation: RotationParams::default(),
+            roma: RomaParams::default(),
+            limits: LimitParams::default(),
+            washout: WashoutParams::default(),
+        }
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value: v,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value: v,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
+
+fn unit_fraction(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 && v <= 1.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value: v,
+            reason: "must be in (0, 1]",
+        })
+    }
+}
+
+fn nyquist(field: &'static str, omega: f64, period: f64) -> Result<(), ParamError> {
+    if omega * period < std::f64::consts::PI * 0.999 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value: omega,
+            reason: "break frequency must be below Nyquist (pi / period_s)",
+        })
+    }
+}
+
+impl CueingParams {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let t = self.period_s;
+        positive("period_s", t)?;
+        if t > 0.1 {
+            return Err(ParamError::Invalid {
+                field: "period_s",
+                value: t,
+                reason: "must be at most 0.1 s",
+            });
+        }
+        positive("head_height_pitch_m", self.head_height_pitch_m)?;
+        positive("head_height_roll_m", self.head_height_roll_m)?;
+        unit_fraction("onset.gain", self.onset.gain)?;
+        positive("onset.hp_freq_rad_s", self.onset.hp_freq_rad_s)?;
+        nyquist("onset.hp_freq_rad_s", self.onset.hp_freq_rad_s, t)?;
+        positive("onset.hp_damping", self.onset.hp_damping)?;
+        positive("onset.washout_freq_rad_s", self.onset.washout_freq_rad_s)?;
+        nyquist("onset.washout_freq_rad_s", self.onset.washout_freq_rad_s, t)?;
+        non_negative("tilt.ks", self.tilt.ks)?;
+        positive("tilt.lp_freq_rad_s", self.tilt.lp_freq_rad_s)?;
+        nyquist("tilt.lp_freq_rad_s", self.tilt.lp_freq_rad_s, t)?;
+        positive("tilt.lp_damping", self.tilt.lp_damping)?;
+        positive("tilt.rate_limit_rad_s", self.tilt.rate_limit_rad_s)?;
+        positive(
+            "rotation.pitch_roll_hp_freq_rad_s",
+            self.rotation.pitch_roll_hp_freq_rad_s,
+        )?;
+        nyquist(
+            "rotation.pitch_roll_hp_freq_rad_s",
+            self.rotation.pitch_roll_hp_freq_rad_s,
+            t,
+        )?;
+        positive("rotation.yaw_hp_freq_rad_s", self.rotation.yaw_hp_freq_rad_s)?;
+        nyquist("rotation.yaw_hp_freq_rad_s", self.rotation.yaw_hp_freq_rad_s, t)?;
+        positive("rotation.hp_damping", self.rotation.hp_damping)?;
+        non_negative("roma.kp", self.roma.kp)?;
+        non_negative("roma.ke", self.roma.ke)?;
+        positive("limits.yaw_rate_rad_s", self.limits.yaw_rate_rad_s)?;
+        positive("limits.pitch_roll_rate_rad_s", self.limits.pitch_roll_rate_rad_s)?;
+        positive("limits.yaw_accel_rad_s2", self.limits.yaw_accel_rad_s2)?;
+        positive("limits.pitch_roll_accel_rad_s2", self.limits.pitch_roll_accel_rad_s2)?;
+        positive("washout.yaw_indifference_rad_s", self.washout.yaw_indifference_rad_s)?;
+        if self.washout.yaw_indifference_rad_s > self.limits.yaw_rate_rad_s {
+            return Err(ParamError::Invalid {
+                field: "washout.yaw_indifference_rad_s",
+                value: self.washout.yaw_indifference_rad_s,
+                reason: "must not exceed limits.yaw_rate_rad_s",
+            });
+        }
+        unit_fraction(
+            "washout.software_bound_fraction",
+            self.washout.software_bound_fraction,
+        )?;
+        non_negative("washout.snap_epsilon_rad", self.washout.snap_epsilon_rad)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate() {
+        CueingParams::default().validate().unwrap();
+    }
+
+    #[test]
+    fn error_names_the_field() {
+        let mut p = CueingParams::default();
+        p.tilt.rate_limit_rad_s = -1.0;
+        let e = p.validate().unwrap_err();
+        assert!(e.to_string().contains("tilt.rate_limit_rad_s"), "{e}");
+        let mut p = CueingParams::default();
+        p.period_s = 0.01;
+        p.onset.hp_freq_rad_s = 1000.0;
+        let e = p.validate().unwrap_err();
+        assert!(e.to_string().contains("onset.hp_freq_rad_s"), "{e}");
+        let mut p = CueingParams::default();
+        p.onset.gain = 1.5;
+        assert!(p.validate().unwrap_err().to_string().contains("onset.gain"));
+    }
+
+    #[test]
+    fn unknown_field_rejected() {
+        let r: Result<CueingParams, _> = toml::from_str("period = 0.01");
+        assert!(r.is_err());
+    }
+}

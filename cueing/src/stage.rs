@@ -1,0 +1,325 @@
+//! The cueing stage: one call per control tick from the platform-frame input
+//! to the commanded cockpit angles, with the step's diagnostics.
+//!
+//! # Per-step order (dissertation Fig. 8, SPEC 5)
+//! 1. Input check: a non-finite input is rejected (filters hold), the targets
+//!    become home (`b = 0`, `W = 0`, yaw washing out) and the seat heads home
+//!    within its bounds; `input_rejected` is set.
+//! 2. CLWF ([`Clwf`]): onset `â_hp`, tilt, rate channel `θ_att`, command `b`.
+//! 3. Yaw: YWF ([`ywf_target`]) then ROMA on `[yaw_interval]`, then AWF 3.55/3.56.
+//! 4. Pitch: ROMA on `pitch_interval(yaw_(k+1), roll_k)` (the new yaw, the
+//!    **previous** roll), then AWF 3.58.
+//! 5. Roll: ROMA on `roll_interval(yaw_(k+1), pitch_(k+1))` (the **chosen**
+//!    pitch), then AWF 3.57. Roll is decided last, against the final pitch, so
+//!    the commanded pose lies in the set the [`Workspace`] describes whenever
+//!    the constraints are feasible.
+//!
+//! Every axis is limited by position, rate (the smaller of the parameter and
+//! [`Workspace::rate_limits`] at the current pose), acceleration and the
+//! braking envelope ([`crate::roma`]); the AWF only ever picks a point of the
+//! same feasible set. Under [`Algorithm::Clwf`] the classical command `b` is
+//! sent through the same limits (W = 0, no YWF/AWF; yaw is `θ_att,z`).
+//!
+//! `step` does no allocation, takes no locks and does no I/O.
+
+use crate::bounds::{Interval, Workspace};
+use crate::frames::{EulerPose, MotionInput};
+use crate::params::{Algorithm, CueingParams, ParamError};
+use crate::roma::{solve_tracking, AxisConstraints, AxisSolution};
+use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
+use serde::Serialize;
+
+/// One axis's ROMA data for the step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct AxisDiagnostics {
+    /// Attitude target `b`, rad (pitch/roll: CLWF's `θ_att + θ_tilt`; yaw:
+    /// `θ_z,k + T·ω̂_z,hp` or the YWF target; under CLWF `θ_att,z`).
+    pub b: f64,
+    /// Onset target `c`, rad (`(±T²/ℓ)·â_hp + 2θ_k − θ_(k−1)`; yaw: equal to `b`).
+    pub c: f64,
+    /// Weight `W`, dimensionless (yaw and CLWF: 0).
+    pub w: f64,
+    /// The solver's answer before the AWF (case, multipliers, feasible set).
+    pub solution: AxisSolution,
+    /// The constraint intervals on the next angle, rad.
+    pub constraints: AxisConstraints,
+    /// Whether the AWF changed this axis's proposal.
+    pub awf_active: bool,
+}
+
+/// Everything the step decided besides the pose.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepDiagnostics {
+    /// The input had a non-finite component and was ignored.
+    pub input_rejected: bool,
+    /// The raw classical command `b` `[yaw, pitch, roll]`, rad (unclamped).
+    pub classical_command: [f64; 3],
+    /// Scaled onset demand `â_hp`, x and y, m/s².
+    pub onset_demand: [f64; 2],
+    /// Unscaled high-passed specific force, x and y, m/s².
+    pub onset_unscaled: [f64; 2],
+    /// Rate-limited tilt angles, pitch and roll, rad.
+    pub tilt: [f64; 2],
+    /// Integrated rate channel `θ_att` `[yaw, pitch, roll]`, rad.
+    pub attitude: [f64; 3],
+    /// Yaw axis.
+    pub yaw: AxisDiagnostics,
+    /// Pitch axis.
+    pub pitch: AxisDiagnostics,
+    /// Roll axis.
+    pub roll: AxisDiagnostics,
+    /// Whether the yaw washout (3.54) set the yaw target.
+    pub ywf_active: bool,
+}
+
+/// The step's result.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct CueingOutput {
+    /// Commanded cockpit pose `θ_(k+1)`, rad.
+    pub pose: EulerPose,
+    /// Euler-angle rates `(θ_(k+1) − θ_k)/T`, rad/s.
+    pub rate: EulerPose,
+    /// Euler-angle accelerations `(θ_(k+1) − 2θ_k + θ_(k−1))/T²`, rad/s².
+    pub accel: EulerPose,
+    /// Onset specific force delivered at the head, x and y, m/s²:
+    /// `ℓ_pitch·β̈` and `−ℓ_roll·γ̈`.
+    pub onset_delivered: [f64; 2],
+    /// The step's diagnostics.
+    pub diag: StepDiagnostics,
+}
+
+/// The motion-cueing stage (CLWF or the full ROMA chain, per
+/// [`CueingParams::algorithm`]).
+///
+/// ```
+/// use cueing::{BoxWorkspace, Cueing, CueingParams, frames::{MotionInput, Vec3, G0}};
+/// let ws = BoxWorkspace::symmetric(0.2, 0.2, 3.0);
+/// let mut cue = Cueing::new(CueingParams::default()).unwrap();
+/// let rest = MotionInput { specific_force: Vec3::new(0.0, 0.0, G0), angular_velocity: Vec3::zeros() };
+/// let out = cue.step(&rest, &ws);
+/// assert_eq!(out.pose, cueing::EulerPose::HOME);
+/// // A forward push: onset (nose down first) within the bounds.
+/// let push = MotionInput { specific_force: Vec3::new(3.0, 0.0, G0), ..rest };
+/// for _ in 0..20 {
+///     let o = cue.step(&push, &ws);
+///     assert!(o.pose.pitch.abs() <= 0.2);
+/// }
+/// ```
+#[derive(Debug, Clone)]
+pub struct Cueing {
+    p: CueingParams,
+    clwf: Clwf,
+    started: bool,
+    /// θ_k `[yaw, pitch, roll]`, rad.
+    cur: [f64; 3],
+    /// θ_(k−1), rad.
+    prev: [f64; 3],
+    /// Previous step's unconstrained optimum per axis, rad.
+    prev_target: [f64; 3],
+    t2_over_l: [f64; 2],
+    yaw_accel_step: f64,
+}
+
+impl Cueing {
+    /// A stage at home, validated parameters.
+    pub fn new(params: CueingParams) -> Result<Self, ParamError> {
+        let clwf = Clwf::new(&params)?;
+        let t = params.period_s;
+        Ok(Self {
+            clwf,
+            started: false,
+            cur: [0.0; 3],
+            prev: [0.0; 3],
+            prev_target: [0.0; 3],
+            t2_over_l: [
+                t * t / params.head_height_pitch_m,
+                t * t / params.head_height_roll_m,
+            ],
+            yaw_accel_step: params.limits.yaw_accel_rad_s2 * t * t,
+            p: params,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &CueingParams {
+        &self.p
+    }
+
+    /// The current commanded pose `θ_k`, rad.
+    pub fn pose(&self) -> EulerPose {
+        EulerPose::new(self.cur[0], self.cur[1], self.cur[2])
+    }
+
+    /// Back to home at rest; the next finite input restarts the filters in
+    /// steady state.
+    pub fn reset(&mut self) {
+        self.started = false;
+        self.cur = [0.0; 3];
+        self.prev = [0.0; 3];
+        self.prev_target = [0.0; 3];
+    }
+
+    /// One control tick: `input` in the platform frame (specific force at the
+    /// head, m/s², and body angular velocity, rad/s), `ws` the workspace for
+    /// the next pose.
+    pub fn step<W: Workspace>(&mut self, input: &MotionInput, ws: &W) -> CueingOutput {
+        let p = &self.p;
+        let t = p.period_s;
+        let rejected = !input.is_finite();
+        let cl = if rejected {
+            ClwfOutput::default()
+        } else {
+            if !self.started {
+                self.clwf.start(input);
+                self.started = true;
+            }
+            self.clwf.step(input, self.cur[1], self.cur[2])
+        };
+        let roma = p.algorithm == Algorithm::Roma;
+        let frac = p.washout.software_bound_fraction;
+        let rl = ws.rate_limits(&self.pose());
+        let sane_rate = |r: f64, lim: f64| if r.is_nan() { lim } else { r.min(lim).max(0.0) };
+        let pr_rate = [
+            sane_rate(rl[0], p.limits.pitch_roll_rate_rad_s),
+            sane_rate(rl[1], p.limits.pitch_roll_rate_rad_s),
+        ];
+        let mut diag = StepDiagnostics {
+            input_rejected: rejected,
+            classical_command: cl.command,
+            onset_demand: cl.onset,
+            onset_unscaled: cl.onset_unscaled,
+            tilt: cl.tilt,
+            attitude: cl.attitude,
+            ..Default::default()
+        };
+
+        // Yaw: YWF → ROMA → AWF.
+        let (tz, tz_prev) = (self.cur[0], self.prev[0]);
+        let yaw_iv = ws.yaw_interval();
+        let kz = AxisConstraints::new(
+            tz,
+            tz_prev,
+            yaw_iv,
+            p.limits.yaw_rate_rad_s,
+            p.limits.yaw_accel_rad_s2,
+            t,
+        );
+        let indiff = p.washout.yaw_indifference_rad_s;
+        let (bz, ywf) = if roma {
+            let rate = if rejected { 0.0 } else { cl.euler_rate_hp[0] };
+            match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
+                Some(x) => (x, tz != 0.0),
+                None => (tz + t * rate, false),
+            }
+        } else {
+            (cl.command[0], false)
+        };
+        let sz = solve_tracking(bz, bz, 0.0, &kz, self.prev_target[0]);
+        let (yaw, awf_z) = if roma {
+            let (x, acted) = awf_yaw(
+                tz,
+                sz.theta,
+                frac * yaw_iv.lo,
+                frac * yaw_iv.hi,
+                indiff * t,
+                p.washout.snap_epsilon_rad,
+                ywf,
+            );
+            (sz.set.clamp(x), acted)
+        } else {
+            (sz.theta, false)
+        };
+        diag.ywf_active = ywf;
+        diag.yaw = AxisDiagnostics {
+            b: bz,
+            c: bz,
+            w: 0.0,
+            solution: sz,
+            constraints: kz,
+            awf_active: awf_z,
+        };
+
+        // Pitch (interval at the new yaw and the previous roll), then roll
+        // (interval at the new yaw and the chosen pitch).
+        let pitch_iv = ws.pitch_interval(yaw, self.cur[2]);
+        let (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], pitch_iv, pr_rate[0], roma);
+        let roll_iv = ws.roll_interval(yaw, pitch);
+        let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
+        diag.pitch = dp;
+        diag.roll = dr;
+
+        self.prev_target = [
+            sz.unconstrained,
+            dp.solution.unconstrained,
+            dr.solution.unconstrained,
+        ];
+        let next = [yaw, pitch, roll];
+        let mut rate = [0.0; 3];
+        let mut acc = [0.0; 3];
+        for i in 0..3 {
+            rate[i] = (next[i] - self.cur[i]) / t;
+            acc[i] = (next[i] - 2.0 * self.cur[i] + self.prev[i]) / (t * t);
+        }
+        self.prev = self.cur;
+        self.cur = next;
+        CueingOutput {
+            pose: EulerPose::new(yaw, pitch, roll),
+            rate: EulerPose::new(rate[0], rate[1], rate[2]),
+            accel: EulerPose::new(acc[0], acc[1], acc[2]),
+            onset_delivered: [
+                p.head_height_pitch_m * acc[1],
+                -p.head_height_roll_m * acc[2],
+            ],
+            diag,
+        }
+    }
+
+    /// ROMA + AWF for pitch (`i = 1`) or roll (`i = 2`); `onset` is the signed
+    /// angular-acceleration demand times ℓ (pitch `+â_x`, roll `−â_y`), m/s².
+    #[inline]
+    fn axis(
+        &self,
+        i: usize,
+        b: f64,
+        onset: f64,
+        iv: Interval,
+        rate: f64,
+        roma: bool,
+    ) -> (f64, AxisDiagnostics) {
+        let p = &self.p;
+        let (th, th_prev) = (self.cur[i], self.prev[i]);
+        let k = AxisConstraints::new(
+            th,
+            th_prev,
+            iv,
+            rate,
+            p.limits.pitch_roll_accel_rad_s2,
+            p.period_s,
+        );
+        let c = self.t2_over_l[i - 1] * onset + 2.0 * th - th_prev;
+        let w = if roma {
+            p.roma.kp * onset.abs() * (-p.roma.ke * th.abs()).exp()
+        } else {
+            0.0
+        };
+        let s = solve_tracking(b, c, w, &k, self.prev_target[i]);
+        let (x, awf) = if roma {
+            let frac = p.washout.software_bound_fraction;
+            let (x, acted) = awf_pitch_roll(th, s.theta, frac * k.position.lo, frac * k.position.hi);
+            (s.set.clamp(x), acted)
+        } else {
+            (s.theta, false)
+        };
+        (
+            x,
+            AxisDiagnostics {
+                b,
+                c,
+                w,
+                solution: s,
+                constraints: k,
+                awf_active: awf,
+            },
+        )
+    }
+}
