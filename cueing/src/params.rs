@@ -125,22 +125,30 @@ impl Default for RotationParams {
     }
 }
 
-/// ROMA's weighting `W = K_p·|â_hp|·exp(−K_e·|θ_k|)` (3.16).
+/// ROMA's weighting `W = K_p·(T_ref/T)²·|â_hp|·exp(−K_e·|θ_k|)` (3.16).
+///
+/// The onset term moves θ by only `T²·â/ℓ` per step, so the balance between
+/// the attitude pull `(θ − b)²` and the onset term scales with `1/T²`: the
+/// factor `(T_ref/T)²` keeps a tuning valid at any period. At `T = T_ref` this
+/// is exactly the dissertation's `W = K_p·|â_hp|·exp(−K_e·|θ_k|)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RomaParams {
     /// `K_p`, s²/m (W is dimensionless, `â_hp` the scaled onset demand in
-    /// m/s²). Default 100.
+    /// m/s²), at the reference period. Default 5000.
     pub kp: f64,
     /// `K_e`, 1/rad. Default 10.
     pub ke: f64,
+    /// Reference period `T_ref` for `K_p`, s. Default 0.01.
+    pub kp_reference_period_s: f64,
 }
 
 impl Default for RomaParams {
     fn default() -> Self {
         Self {
-            kp: 100.0,
+            kp: 5000.0,
             ke: 10.0,
+            kp_reference_period_s: 0.01,
         }
     }
 }
@@ -341,6 +349,7 @@ impl CueingParams {
         positive("rotation.hp_damping", self.rotation.hp_damping)?;
         non_negative("roma.kp", self.roma.kp)?;
         non_negative("roma.ke", self.roma.ke)?;
+        positive("roma.kp_reference_period_s", self.roma.kp_reference_period_s)?;
         positive("limits.yaw_rate_rad_s", self.limits.yaw_rate_rad_s)?;
         positive("limits.pitch_roll_rate_rad_s", self.limits.pitch_roll_rate_rad_s)?;
         positive("limits.yaw_accel_rad_s2", self.limits.yaw_accel_rad_s2)?;

@@ -118,6 +118,8 @@ pub struct Cueing {
     prev_target: [f64; 3],
     t2_over_l: [f64; 2],
     yaw_accel_step: f64,
+    /// `K_p·(T_ref/T)²`, s²/m.
+    kp_eff: f64,
 }
 
 impl Cueing {
@@ -136,6 +138,7 @@ impl Cueing {
                 t * t / params.head_height_roll_m,
             ],
             yaw_accel_step: params.limits.yaw_accel_rad_s2 * t * t,
+            kp_eff: params.roma.kp * (params.roma.kp_reference_period_s / t).powi(2),
             p: params,
         })
     }
@@ -224,6 +227,7 @@ impl Cueing {
                 indiff * t,
                 p.washout.snap_epsilon_rad,
                 ywf,
+                sz.set,
             );
             (sz.set.clamp(x), acted)
         } else {
@@ -298,7 +302,7 @@ impl Cueing {
         );
         let c = self.t2_over_l[i - 1] * onset + 2.0 * th - th_prev;
         let w = if roma {
-            p.roma.kp * onset.abs() * (-p.roma.ke * th.abs()).exp()
+            self.kp_eff * onset.abs() * (-p.roma.ke * th.abs()).exp()
         } else {
             0.0
         };

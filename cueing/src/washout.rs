@@ -3,6 +3,7 @@
 //! yaw washout filter [`ywf_target`] (3.54) and the adaptive washout filter
 //! [`awf_yaw`], [`awf_pitch_roll`] (3.55–3.58).
 
+use crate::bounds::Interval;
 use crate::filters::{HighPass2, HighPass3, LowPass2, RateLimiter};
 use crate::frames::{MotionInput, G0};
 use crate::params::{CueingParams, ParamError};
@@ -196,9 +197,12 @@ pub fn ywf_target(theta_k: f64, yaw_rate_hp: f64, indiff: f64, period: f64, a: f
 
 /// Adaptive washout for yaw (3.55, 3.56): beyond the software interval the
 /// yaw returns home at the indifference rate; a washing-out yaw that crosses
-/// home or ends within `eps` of it is snapped to 0. `washing` says whether a
-/// washout (YWF or 3.55) is acting this step. Returns the new proposal and
-/// whether the AWF changed it.
+/// home or ends within `eps` of it is snapped to 0, provided home is in the
+/// step's feasible set `feasible` (snapping from speed would break the
+/// acceleration bound; the braking YWF target gets there a few steps later).
+/// `washing` says whether a washout (YWF or 3.55) is acting this step.
+/// Returns the new proposal and whether the AWF changed it.
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn awf_yaw(
     theta_k: f64,
@@ -208,6 +212,7 @@ pub fn awf_yaw(
     step: f64,
     eps: f64,
     mut washing: bool,
+    feasible: Interval,
 ) -> (f64, bool) {
     let mut x = proposal;
     let mut acted = false;
@@ -216,7 +221,7 @@ pub fn awf_yaw(
         washing = true;
         acted = true;
     }
-    if washing && x != 0.0 && (theta_k * x < 0.0 || x.abs() <= eps) {
+    if washing && x != 0.0 && (theta_k * x < 0.0 || x.abs() <= eps) && feasible.contains(0.0) {
         x = 0.0;
         acted = true;
     }
