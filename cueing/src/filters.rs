@@ -396,20 +396,62 @@ mod tests {
         for &t in &[0.01, 0.001] {
             assert!((LowPass1::new(2.0, t).unwrap().dc_gain() - 1.0).abs() < 1e-12);
             assert!(HighPass1::new(2.0, t).unwrap().dc_gain().abs() < 1e-12);
-            assert!((LowPass2::new(2.0, 0.7, t).unwrap().dc_gain() - 1.0).abs() < 1e-12);
+            // 1 + a1 + a2 ~ (ωT)²: the quotient loses digits at small ωT.
+            assert!((LowPass2::new(2.0, 0.7, t).unwrap().dc_gain() - 1.0).abs() < 1e-9);
             assert!(HighPass2::new(2.0, 0.7, t).unwrap().dc_gain().abs() < 1e-9);
         }
     }
 
     #[test]
+    fn steady_state_reset_is_a_fixed_point() {
+        for &t in &[0.01, 0.001] {
+            let mut lp = LowPass2::new(2.5, 1.0, t).unwrap();
+            let mut hp = HighPass3::new(2.5, 1.0, 0.5, t).unwrap();
+            lp.reset_steady(4.2);
+            hp.reset_steady(4.2);
+            for _ in 0..1000 {
+                assert!((lp.step(4.2) - 4.2).abs() < 1e-12);
+                assert!(hp.step(4.2).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn break_frequency_is_exact_at_any_period() {
+        // Pre-warped Tustin: |H(e^{jωT})| at the break frequency is 1/√2.
+        for &t in &[0.01, 0.001] {
+            let w = 2.0;
+            let f = LowPass1::new(w, t).unwrap();
+            let s = f.sec;
+            let (c, sn) = ((w * t).cos(), (w * t).sin());
+            // H(z) = (b0 + b1 z⁻¹)/(1 + a1 z⁻¹), z⁻¹ = e^{−jωT}.
+            let num = ((s.b0 + s.b1 * c).powi(2) + (s.b1 * sn).powi(2)).sqrt();
+            let den = ((1.0 + s.a1 * c).powi(2) + (s.a1 * sn).powi(2)).sqrt();
+            assert!((num / den - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9);
+        }
+    }
+
+    #[test]
     fn rejects_bad_parameters() {
-        assert!(matches!(LowPass1::new(0.0, 0.01), Err(FilterError::Frequency(_))));
-        assert!(matches!(LowPass1::new(1.0, -1.0), Err(FilterError::Period(_))));
+        assert!(matches!(
+            LowPass1::new(0.0, 0.01),
+            Err(FilterError::Frequency(_))
+        ));
+        assert!(matches!(
+            LowPass1::new(1.0, -1.0),
+            Err(FilterError::Period(_))
+        ));
         assert!(matches!(
             HighPass2::new(400.0, 1.0, 0.01),
             Err(FilterError::AboveNyquist { .. })
         ));
-        assert!(matches!(HighPass2::new(1.0, f64::NAN, 0.01), Err(FilterError::Damping(_))));
-        assert!(matches!(RateLimiter::new(0.0, 0.01), Err(FilterError::Rate(_))));
+        assert!(matches!(
+            HighPass2::new(1.0, f64::NAN, 0.01),
+            Err(FilterError::Damping(_))
+        ));
+        assert!(matches!(
+            RateLimiter::new(0.0, 0.01),
+            Err(FilterError::Rate(_))
+        ));
     }
 }

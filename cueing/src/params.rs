@@ -344,17 +344,36 @@ impl CueingParams {
             self.rotation.pitch_roll_hp_freq_rad_s,
             t,
         )?;
-        positive("rotation.yaw_hp_freq_rad_s", self.rotation.yaw_hp_freq_rad_s)?;
-        nyquist("rotation.yaw_hp_freq_rad_s", self.rotation.yaw_hp_freq_rad_s, t)?;
+        positive(
+            "rotation.yaw_hp_freq_rad_s",
+            self.rotation.yaw_hp_freq_rad_s,
+        )?;
+        nyquist(
+            "rotation.yaw_hp_freq_rad_s",
+            self.rotation.yaw_hp_freq_rad_s,
+            t,
+        )?;
         positive("rotation.hp_damping", self.rotation.hp_damping)?;
         non_negative("roma.kp", self.roma.kp)?;
         non_negative("roma.ke", self.roma.ke)?;
-        positive("roma.kp_reference_period_s", self.roma.kp_reference_period_s)?;
+        positive(
+            "roma.kp_reference_period_s",
+            self.roma.kp_reference_period_s,
+        )?;
         positive("limits.yaw_rate_rad_s", self.limits.yaw_rate_rad_s)?;
-        positive("limits.pitch_roll_rate_rad_s", self.limits.pitch_roll_rate_rad_s)?;
+        positive(
+            "limits.pitch_roll_rate_rad_s",
+            self.limits.pitch_roll_rate_rad_s,
+        )?;
         positive("limits.yaw_accel_rad_s2", self.limits.yaw_accel_rad_s2)?;
-        positive("limits.pitch_roll_accel_rad_s2", self.limits.pitch_roll_accel_rad_s2)?;
-        positive("washout.yaw_indifference_rad_s", self.washout.yaw_indifference_rad_s)?;
+        positive(
+            "limits.pitch_roll_accel_rad_s2",
+            self.limits.pitch_roll_accel_rad_s2,
+        )?;
+        positive(
+            "washout.yaw_indifference_rad_s",
+            self.washout.yaw_indifference_rad_s,
+        )?;
         if self.washout.yaw_indifference_rad_s > self.limits.yaw_rate_rad_s {
             return Err(ParamError::Invalid {
                 field: "washout.yaw_indifference_rad_s",
@@ -387,7 +406,6 @@ mod tests {
         let e = p.validate().unwrap_err();
         assert!(e.to_string().contains("tilt.rate_limit_rad_s"), "{e}");
         let mut p = CueingParams::default();
-        p.period_s = 0.01;
         p.onset.hp_freq_rad_s = 1000.0;
         let e = p.validate().unwrap_err();
         assert!(e.to_string().contains("onset.hp_freq_rad_s"), "{e}");

@@ -331,9 +331,18 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
 /// let s = solve_tracking(0.01, 0.0, 0.0, &k, 0.01);
 /// assert!(s.theta < 0.004);
 /// ```
-pub fn solve_tracking(b: f64, c: f64, w: f64, k: &AxisConstraints, prev_target: f64) -> AxisSolution {
+pub fn solve_tracking(
+    b: f64,
+    c: f64,
+    w: f64,
+    k: &AxisConstraints,
+    prev_target: f64,
+) -> AxisSolution {
     let plain = solve(b, c, w, k);
-    if plain.case == KktCase::Interior || plain.case == KktCase::Recovery || !prev_target.is_finite() {
+    if plain.case == KktCase::Interior
+        || plain.case == KktCase::Recovery
+        || !prev_target.is_finite()
+    {
         return plain;
     }
     let theta_k = k.theta_k;
@@ -346,7 +355,10 @@ pub fn solve_tracking(b: f64, c: f64, w: f64, k: &AxisConstraints, prev_target: 
         Interval::new(theta_k + u - braking_step(-e, a), f64::INFINITY)
     };
     if tb.contains(plain.theta) {
-        return AxisSolution { target_braking: tb, ..plain };
+        return AxisSolution {
+            target_braking: tb,
+            ..plain
+        };
     }
     let s = plain.set;
     let i = s.intersect(&tb);

@@ -309,7 +309,8 @@ impl Cueing {
         let s = solve_tracking(b, c, w, &k, self.prev_target[i]);
         let (x, awf) = if roma {
             let frac = p.washout.software_bound_fraction;
-            let (x, acted) = awf_pitch_roll(th, s.theta, frac * k.position.lo, frac * k.position.hi);
+            let (x, acted) =
+                awf_pitch_roll(th, s.theta, frac * k.position.lo, frac * k.position.hi);
             (s.set.clamp(x), acted)
         } else {
             (s.theta, false)

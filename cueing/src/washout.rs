@@ -79,7 +79,8 @@ impl Clwf {
         .map_err(f("onset.hp_freq_rad_s"))?;
         let lp = LowPass2::new(p.tilt.lp_freq_rad_s, p.tilt.lp_damping, t)
             .map_err(f("tilt.lp_freq_rad_s"))?;
-        let rl = RateLimiter::new(p.tilt.rate_limit_rad_s, t).map_err(f("tilt.rate_limit_rad_s"))?;
+        let rl =
+            RateLimiter::new(p.tilt.rate_limit_rad_s, t).map_err(f("tilt.rate_limit_rad_s"))?;
         let hp_pr = HighPass2::new(
             p.rotation.pitch_roll_hp_freq_rad_s,
             p.rotation.hp_damping,

@@ -28,7 +28,13 @@ fn segment() -> impl Strategy<Value = Segment> {
         Just(-100.0),
         -3.0..3.0f64
     ];
-    let rate = prop_oneof![Just(0.0), -10.0..10.0f64, Just(10.0), Just(-10.0), -0.3..0.3f64];
+    let rate = prop_oneof![
+        Just(0.0),
+        -10.0..10.0f64,
+        Just(10.0),
+        Just(-10.0),
+        -0.3..0.3f64
+    ];
     (
         acc.clone(),
         acc,
@@ -98,14 +104,22 @@ fn spikes_and_sustained_pushes_stay_inside() {
             let mut inputs = Vec::new();
             for k in 0..n {
                 // A one-tick spike every 0.5 s on top of a long push.
-                let spike = if k % ((0.5 / t) as usize) == 0 { 100.0 } else { 0.0 };
+                let spike = if k % ((0.5 / t) as usize) == 0 {
+                    100.0
+                } else {
+                    0.0
+                };
                 inputs.push(input(8.0 + spike, -6.0 - spike, 0.0, spike / 10.0, 0.5));
             }
             let out = run_checked(&mut cue, &ws, &inputs);
             // The push is sustained: the seat ends tilted nose up (negative
             // pitch), bounded by the workspace.
             let last = out.last().unwrap();
-            assert!(last.pose.pitch < -0.05, "{alg:?} {t}: pitch {}", last.pose.pitch);
+            assert!(
+                last.pose.pitch < -0.05,
+                "{alg:?} {t}: pitch {}",
+                last.pose.pitch
+            );
         }
     }
 }
@@ -178,7 +192,10 @@ fn non_finite_input_is_rejected_and_decays_home() {
         assert!(o.diag.onset_demand.iter().all(|v| v.is_finite()));
     }
     let after = cue.pose();
-    assert!(after.pitch.abs() < 1e-9 && after.roll.abs() < 1e-9, "{after:?}");
+    assert!(
+        after.pitch.abs() < 1e-9 && after.roll.abs() < 1e-9,
+        "{after:?}"
+    );
     assert!(after.yaw.abs() < 1e-9, "{after:?}");
     // Good input again: no rejection reported.
     let o = cue.step(&rest(), &ws);
@@ -236,7 +253,10 @@ fn pose_left_outside_moves_back_at_allowed_rate() {
             let x = o.pose.pitch;
             saw_recovery |= o.diag.pitch.solution.case == cueing::roma::KktCase::Recovery;
             assert!((x - th1).abs() <= r * (1.0 + 1e-9), "rate exceeded at {k}");
-            assert!((x - 2.0 * th1 + th0).abs() <= a * (1.0 + 1e-9), "accel exceeded at {k}");
+            assert!(
+                (x - 2.0 * th1 + th0).abs() <= a * (1.0 + 1e-9),
+                "accel exceeded at {k}"
+            );
             // Never moves away from the feasible set while outside.
             if th1 < -0.05 {
                 assert!(x >= th1 - 1e-15, "moved outward at {k}");

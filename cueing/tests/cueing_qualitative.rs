@@ -48,8 +48,12 @@ fn roma_delivers_onset_where_clwf_does_not() {
             assert!(gr > 0.3, "ROMA onset gain {gr}");
             // ROMA's onset is bounded by the acceleration bound.
             let l = 0.9;
-            let amax = l * cueing::CueingParams::default().limits.pitch_roll_accel_rad_s2;
-            assert!(roma.iter().all(|o| o.onset_delivered[axis].abs() <= amax * (1.0 + 1e-9)));
+            let amax = l * cueing::CueingParams::default()
+                .limits
+                .pitch_roll_accel_rad_s2;
+            assert!(roma
+                .iter()
+                .all(|o| o.onset_delivered[axis].abs() <= amax * (1.0 + 1e-9)));
         }
         // Some ROMA steps were decided by the onset weight.
         assert!(roma.iter().any(|o| o.diag.pitch.w > 1.0));
@@ -68,8 +72,16 @@ fn sustained_push_gives_sustained_tilt() {
             let last = out.last().unwrap();
             // Forward push: nose up (negative pitch) k_s·a/g; left push: left
             // side up... positive roll = k_s·a_y/g.
-            assert!((last.pose.pitch + 1.0 / G0).abs() < 1e-3, "{alg:?}: {:?}", last.pose);
-            assert!((last.pose.roll - 0.8 / G0).abs() < 1e-3, "{alg:?}: {:?}", last.pose);
+            assert!(
+                (last.pose.pitch + 1.0 / G0).abs() < 1e-3,
+                "{alg:?}: {:?}",
+                last.pose
+            );
+            assert!(
+                (last.pose.roll - 0.8 / G0).abs() < 1e-3,
+                "{alg:?}: {:?}",
+                last.pose
+            );
             // And it stays: the last 10 s barely move.
             let ten = (10.0 / t) as usize;
             let early = out[out.len() - ten].pose;
@@ -99,7 +111,10 @@ fn yaw_washout_returns_home_at_indifference_rate() {
             .iter()
             .filter(|o| (o.rate.yaw.abs() - indiff).abs() < 1e-9 * indiff)
             .count();
-        eprintln!("T={t}: {at_rate} of {} YWF steps at the indifference rate", active.len());
+        eprintln!(
+            "T={t}: {at_rate} of {} YWF steps at the indifference rate",
+            active.len()
+        );
         assert!(at_rate * 10 >= active.len() * 8);
         // The YWF never speeds the seat up beyond the indifference rate (it
         // may take a few steps to slow down to it under the acceleration bound).

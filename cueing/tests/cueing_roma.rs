@@ -38,8 +38,23 @@ fn case() -> impl Strategy<Value = Case> {
             let theta_k = lo + frac * (hi - lo);
             let theta_km1 = theta_k - dv * t / 0.01;
             // c is either near the predicted pose (as in the stage) or anywhere.
-            let c = if c_near { 2.0 * theta_k - theta_km1 + dc * t * t } else { dc * 5.0 };
-            Case { b, c, w, theta_k, theta_km1, lo, hi, rate, accel, t }
+            let c = if c_near {
+                2.0 * theta_k - theta_km1 + dc * t * t
+            } else {
+                dc * 5.0
+            };
+            Case {
+                b,
+                c,
+                w,
+                theta_k,
+                theta_km1,
+                lo,
+                hi,
+                rate,
+                accel,
+                t,
+            }
         })
 }
 
@@ -53,9 +68,21 @@ fn raw_bounds(c: &Case) -> (f64, f64) {
     let a = c.accel * c.t * c.t;
     let pred = 2.0 * c.theta_k - c.theta_km1;
     // Largest step s toward a bound at distance d with s + s²/(2a) ≤ d.
-    let brake = |d: f64| if d >= 0.0 { (a * a + 2.0 * a * d).sqrt() - a } else { d };
-    let lo = c.lo.max(c.theta_k - r).max(pred - a).max(c.theta_k - brake(c.theta_k - c.lo));
-    let hi = c.hi.min(c.theta_k + r).min(pred + a).min(c.theta_k + brake(c.hi - c.theta_k));
+    let brake = |d: f64| {
+        if d >= 0.0 {
+            (a * a + 2.0 * a * d).sqrt() - a
+        } else {
+            d
+        }
+    };
+    let lo =
+        c.lo.max(c.theta_k - r)
+            .max(pred - a)
+            .max(c.theta_k - brake(c.theta_k - c.lo));
+    let hi =
+        c.hi.min(c.theta_k + r)
+            .min(pred + a)
+            .min(c.theta_k + brake(c.hi - c.theta_k));
     (lo, hi)
 }
 
@@ -82,7 +109,14 @@ fn brute_min(c: &Case, lo: f64, hi: f64) -> f64 {
 }
 
 fn constraints(c: &Case) -> AxisConstraints {
-    AxisConstraints::new(c.theta_k, c.theta_km1, Interval::new(c.lo, c.hi), c.rate, c.accel, c.t)
+    AxisConstraints::new(
+        c.theta_k,
+        c.theta_km1,
+        Interval::new(c.lo, c.hi),
+        c.rate,
+        c.accel,
+        c.t,
+    )
 }
 
 /// K1–K4 for g_i = (θ − m_i)² − r_i² with the reported multipliers.
@@ -106,7 +140,11 @@ fn check_kkt(c: &Case, k: &AxisConstraints, s: &AxisSolution, extra: Option<(Int
         let (g, dg, tol_g) = if iv.lo.is_finite() && iv.hi.is_finite() {
             let m = 0.5 * (iv.lo + iv.hi);
             let r = 0.5 * (iv.hi - iv.lo);
-            ((x - m).powi(2) - r * r, 2.0 * (x - m), 1e-12 * (1.0 + r * r + m * m))
+            (
+                (x - m).powi(2) - r * r,
+                2.0 * (x - m),
+                1e-12 * (1.0 + r * r + m * m),
+            )
         } else if iv.hi.is_finite() {
             (x - iv.hi, 1.0, 1e-12)
         } else {
@@ -116,7 +154,11 @@ fn check_kkt(c: &Case, k: &AxisConstraints, s: &AxisSolution, extra: Option<(Int
         assert!((mu * g).abs() <= 1e-9 * scale, "K3: mu·g = {}", mu * g);
         grad += mu * dg;
     }
-    assert!(grad.abs() <= 1e-8 * scale, "K2: gradient {grad} (case {:?})", s.case);
+    assert!(
+        grad.abs() <= 1e-8 * scale,
+        "K2: gradient {grad} (case {:?})",
+        s.case
+    );
 }
 
 proptest! {

@@ -141,7 +141,11 @@ pub fn stop_positions(x: f64, d: f64, a: f64) -> (f64, f64) {
 }
 
 /// Runs `inputs` and returns the outputs, checking invariants each step.
-pub fn run_checked(cue: &mut Cueing, ws: &BoxWorkspace, inputs: &[MotionInput]) -> Vec<CueingOutput> {
+pub fn run_checked(
+    cue: &mut Cueing,
+    ws: &BoxWorkspace,
+    inputs: &[MotionInput],
+) -> Vec<CueingOutput> {
     let mut chk = Checker::new(*cue.params(), *ws);
     inputs
         .iter()
