@@ -10,8 +10,10 @@
 //! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.
 
 pub mod bounds;
+pub mod design;
 pub mod filters;
 pub mod frames;
+pub mod kinematics;
 pub mod params;
 pub mod roma;
 pub mod stage;

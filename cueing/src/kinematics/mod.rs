@@ -1,0 +1,246 @@
+//! Platform kinematics of the X-2 (two sliders, pitch and roll) and the
+//! X-360 (an X-2 with a turntable on its plate), SPEC sections 2 and 4.
+//!
+//! * [`geometry`]: the validated platform [`Geometry`] (Table 1 by default).
+//! * [`x2`]: X-2 inverse kinematics (closed form, A9), forward kinematics
+//!   (Newton from a seed, and an all-branches solver), the Jacobian
+//!   ∂(β,γ)/∂(p1,p2).
+//! * [`x360`]: cockpit Euler angles ↔ base pitch/roll plus turntable angle,
+//!   and the full chain pose ↔ motor coordinates `(p1, p2, ψ_t)`.
+//! * [`workspace`]: reachable pitch/roll intervals and rate limits, and the
+//!   [`crate::bounds::Workspace`] implementation for [`X360`].
+//!
+//! Units: metres, radians, seconds. Slider positions are measured along each
+//! rail from the base origin; slider 1 is the left one (`+y`).
+
+// `!(x > 0.0)` is deliberate throughout: it is true for NaN as well.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod geometry;
+pub mod workspace;
+pub mod x2;
+pub mod x360;
+
+pub use geometry::{Geometry, GeometryError, GeometryParams};
+pub use workspace::EMPTY_INTERVAL;
+pub use x2::{BaseAngles, X2};
+pub use x360::{MotorCommand, X360};
+
+use std::f64::consts::{PI, TAU};
+use std::ops::{Add, Div, Mul, Neg, Sub};
+use thiserror::Error;
+
+/// Slack on the stroke check, m: a slider position within this distance
+/// outside `[p_min, p_max]` still counts as inside (so poses clamped to a
+/// workspace bound, which is exact to ~1e-12 rad, always pass).
+pub const STROKE_TOLERANCE: f64 = 1e-9;
+
+/// Why a pose or a set of motor coordinates cannot be realised.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum KinematicsError {
+    /// A link cannot reach its rail at this pose (negative discriminant in A9).
+    #[error(
+        "slider {slider}: link cannot reach the rail at this pose (discriminant {discriminant} m²)"
+    )]
+    LinkCannotReach {
+        /// Slider number, 1 (left) or 2 (right).
+        slider: u8,
+        /// The negative discriminant `(q·e)² − ‖q‖² + ℓ²`, m².
+        discriminant: f64,
+    },
+    /// A slider position lies outside the stroke.
+    #[error("slider {slider} at {position} m is outside the stroke [{p_min}, {p_max}] m")]
+    OutsideStroke {
+        /// Slider number, 1 (left) or 2 (right).
+        slider: u8,
+        /// The slider position, m.
+        position: f64,
+        /// Lower limit, m.
+        p_min: f64,
+        /// Upper limit, m.
+        p_max: f64,
+    },
+    /// The turntable angle lies outside the turntable range.
+    #[error("turntable angle {angle} rad is outside its range [{lo}, {hi}] rad")]
+    TurntableRange {
+        /// Turntable angle, rad.
+        angle: f64,
+        /// Lower end, rad.
+        lo: f64,
+        /// Upper end, rad.
+        hi: f64,
+    },
+    /// Forward kinematics found no pose for these slider positions.
+    #[error("no pose for slider positions p1 = {p1} m, p2 = {p2} m")]
+    NoForwardSolution {
+        /// Slider 1 position, m.
+        p1: f64,
+        /// Slider 2 position, m.
+        p2: f64,
+    },
+    /// The Jacobian is singular at this pose.
+    #[error("the kinematics are singular at this pose")]
+    Singular,
+    /// An input was NaN or infinite.
+    #[error("input is not finite")]
+    NotFinite,
+    /// The plate is tilted beyond the reachable tilt ([`X2::tilt_limit`]), or
+    /// beyond 90° where the X-360 split is undefined.
+    #[error("tilt of {tilt} rad is beyond the reachable tilt")]
+    TiltBeyondRange {
+        /// Angle between the plate normal and the vertical, rad.
+        tilt: f64,
+    },
+}
+
+/// `angle + 2πk` for the integer `k` that brings it nearest `reference`
+/// (both rad): the unwrapping that keeps the turntable from taking the long
+/// way round.
+///
+/// ```
+/// use cueing::kinematics::unwrap_near;
+/// use std::f64::consts::PI;
+/// let a = unwrap_near(-0.9 * PI, 0.95 * PI); // just past +π
+/// assert!((a - 1.1 * PI).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn unwrap_near(angle: f64, reference: f64) -> f64 {
+    let d = angle - reference;
+    let k = ((d + PI) / TAU).floor();
+    angle - k * TAU
+}
+
+/// Forward-mode dual number `v + d·ε` (value and one derivative), used to get
+/// slider positions and their derivative along one angle in a single pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Dual {
+    pub v: f64,
+    pub d: f64,
+}
+
+/// The scalar operations the kinematic formulas need (f64 and [`Dual`]).
+pub(crate) trait Scalar:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Mul<f64, Output = Self>
+    + Add<f64, Output = Self>
+{
+    fn value(self) -> f64;
+    fn sqrt(self) -> Self;
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+}
+
+impl Dual {
+    #[inline(always)]
+    pub fn new(v: f64, d: f64) -> Self {
+        Self { v, d }
+    }
+    /// `(sin x, cos x)` of a dual angle `x` (value, derivative).
+    #[inline(always)]
+    pub fn sin_cos_of(x: f64, dx: f64) -> (Dual, Dual) {
+        let (s, c) = x.sin_cos();
+        (Dual::new(s, c * dx), Dual::new(c, -s * dx))
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn add(self, o: Dual) -> Dual {
+        Dual::new(self.v + o.v, self.d + o.d)
+    }
+}
+impl Sub for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn sub(self, o: Dual) -> Dual {
+        Dual::new(self.v - o.v, self.d - o.d)
+    }
+}
+impl Mul for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn mul(self, o: Dual) -> Dual {
+        Dual::new(self.v * o.v, self.v * o.d + self.d * o.v)
+    }
+}
+impl Div for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn div(self, o: Dual) -> Dual {
+        let inv = 1.0 / o.v;
+        Dual::new(self.v * inv, (self.d * o.v - self.v * o.d) * inv * inv)
+    }
+}
+impl Neg for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn neg(self) -> Dual {
+        Dual::new(-self.v, -self.d)
+    }
+}
+impl Mul<f64> for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn mul(self, k: f64) -> Dual {
+        Dual::new(self.v * k, self.d * k)
+    }
+}
+impl Add<f64> for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn add(self, k: f64) -> Dual {
+        Dual::new(self.v + k, self.d)
+    }
+}
+impl Scalar for Dual {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self.v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        Dual::new(s, if s > 0.0 { self.d / (2.0 * s) } else { 0.0 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unwrap_picks_nearest_branch() {
+        for &r in &[-10.0, -3.0, 0.0, 2.5, 40.0] {
+            for &a in &[-3.1, -1.0, 0.0, 1.0, 3.1] {
+                let w = unwrap_near(a, r);
+                assert!((w - r).abs() <= PI + 1e-12, "{a} near {r} gave {w}");
+                let k = (w - a) / TAU;
+                assert!((k - k.round()).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn dual_derivative_of_sqrt_product() {
+        // f(x) = sqrt(x·x + 1) at x = 2: f' = x / f.
+        let x = Dual::new(2.0, 1.0);
+        let f = (x * x + 1.0).sqrt();
+        assert!((f.v - 5f64.sqrt()).abs() < 1e-15);
+        assert!((f.d - 2.0 / 5f64.sqrt()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,462 @@
+//! The reachable workspace: pitch and roll intervals the stroke allows, and
+//! rate limits from the slider speed limit (SPEC sections 2–5).
+//!
+//! * X-2 base angles, closed form ([`X2::pitch_interval_at_roll`],
+//!   [`X2::roll_interval_at_pitch`]): at fixed roll each closure is
+//!   `a·cos β + b·sin β = r`, so the β where a slider meets a stroke end are
+//!   two `atan2 ± acos` roots. Used by the design indices.
+//! * X-360 cockpit angles (the [`Workspace`] impl): along the cockpit pitch at
+//!   fixed yaw and roll the base angles follow a curve, so the stroke ends are
+//!   found by a safeguarded Newton iteration on the slider positions, whose
+//!   derivatives come in the same pass (forward-mode dual numbers). No
+//!   allocation; a few hundred nanoseconds.
+//!
+//! What is returned when nothing is reachable: [`EMPTY_INTERVAL`]
+//! (`[+∞, −∞]`, empty by [`Interval::is_empty`]); never NaN. The intervals do
+//! not depend on the current value of the axis they bound, so a pose left
+//! outside gets the true reachable interval (which then does not contain it).
+//! Searches stop at ±[`SEARCH_LIMIT`]: an axis that no stroke end limits
+//! before that reports that value.
+//!
+//! Only the workspace connected to home counts: poses tilted beyond
+//! [`X2::tilt_limit`] are outside even where the closure and the stroke alone
+//! would allow them (other assembly modes the seat cannot reach).
+
+use super::geometry::sigma;
+use super::x2::{base_dirs, positions_from_dirs, BaseAngles, X2};
+use super::x360::{cockpit_dirs, X360};
+use super::Dual;
+use crate::bounds::{Interval, Workspace};
+use crate::frames::EulerPose;
+
+/// The empty interval `[+∞, −∞]` returned when no angle is reachable.
+pub const EMPTY_INTERVAL: Interval = Interval {
+    lo: f64::INFINITY,
+    hi: f64::NEG_INFINITY,
+};
+
+/// Largest |angle| the interval searches consider, rad (80°).
+pub const SEARCH_LIMIT: f64 = 1.396_263_401_595_463_4;
+
+/// Largest Newton step along an axis, rad.
+const MAX_STEP: f64 = 0.35;
+
+/// Up to two roots in (−π, π] of `a·cos x + b·sin x = r`.
+fn trig_roots(a: f64, b: f64, r: f64) -> ([f64; 2], usize) {
+    let rho = a.hypot(b);
+    if !(rho > 0.0) || r.abs() > rho {
+        return ([0.0; 2], 0);
+    }
+    let base = b.atan2(a);
+    let off = (r / rho).clamp(-1.0, 1.0).acos();
+    let wrap = |x: f64| super::unwrap_near(x, 0.0);
+    ([wrap(base + off), wrap(base - off)], 2)
+}
+
+impl X2 {
+    /// The interval of base pitch β (rad) reachable at base roll `roll` (rad)
+    /// with both sliders inside the stroke: the connected piece containing
+    /// β = 0 if that is reachable, otherwise the piece nearest it;
+    /// [`EMPTY_INTERVAL`] when none. Closed form.
+    ///
+    /// ```
+    /// use cueing::kinematics::X2;
+    /// let x2 = X2::table1();
+    /// let i = x2.pitch_interval_at_roll(0.0);
+    /// // Nose up (both sliders at p_min) reaches further than nose down.
+    /// assert!(i.lo < 0.0 && i.hi > 0.0 && -i.lo > i.hi);
+    /// ```
+    pub fn pitch_interval_at_roll(&self, roll: f64) -> Interval {
+        let (sg, cg) = roll.sin_cos();
+        self.interval_closed_form(false, sg, cg, |beta| BaseAngles::new(beta, roll))
+    }
+
+    /// The interval of base roll γ (rad) reachable at base pitch `pitch`
+    /// (rad), as [`X2::pitch_interval_at_roll`] with the axes swapped.
+    pub fn roll_interval_at_pitch(&self, pitch: f64) -> Interval {
+        let (sb, cb) = pitch.sin_cos();
+        self.interval_closed_form(true, sb, cb, |gamma| BaseAngles::new(pitch, gamma))
+    }
+
+    fn interval_closed_form(
+        &self,
+        along_roll: bool,
+        s_fix: f64,
+        c_fix: f64,
+        pose_at: impl Fn(f64) -> BaseAngles,
+    ) -> Interval {
+        if !(s_fix.is_finite() && c_fix.is_finite()) {
+            return EMPTY_INTERVAL;
+        }
+        let g = self.geometry();
+        let gp = g.params();
+        let (h, u, l) = (gp.pivot_height, gp.plate_radius, gp.link_length);
+        let (c, s) = (g.cphi, g.sphi);
+        let mut cuts = [0.0f64; 10];
+        let mut n = 0;
+        cuts[n] = -SEARCH_LIMIT;
+        n += 1;
+        cuts[n] = SEARCH_LIMIT;
+        n += 1;
+        for i in 0..2 {
+            let sig = sigma(i);
+            for p in [gp.p_min, gp.p_max] {
+                let cc = (l * l - h * h - p * p - u * u) / 2.0;
+                let (a, b, r) = if along_roll {
+                    // fixed β: −p s² cγ + σ s (h cβ − p c sβ) sγ = cc/u + p c² cβ + h c sβ
+                    (
+                        -p * s * s,
+                        sig * s * (h * c_fix - p * c * s_fix),
+                        cc / u + p * c * c * c_fix + h * c * s_fix,
+                    )
+                } else {
+                    // fixed γ: (−p c² + σ h s sγ) cβ + (−σ p c s sγ − h c) sβ = cc/u + p s² cγ
+                    (
+                        -p * c * c + sig * h * s * s_fix,
+                        -sig * p * c * s * s_fix - h * c,
+                        cc / u + p * s * s * c_fix,
+                    )
+                };
+                let (roots, k) = trig_roots(a, b, r);
+                for &x in &roots[..k] {
+                    if x.abs() >= SEARCH_LIMIT {
+                        continue;
+                    }
+                    // Keep only roots on the A9 branch (p ≥ u·d_i).
+                    let pose = pose_at(x);
+                    let (sb, cb) = pose.pitch.sin_cos();
+                    let (sg, cg) = pose.roll.sin_cos();
+                    let (d, _) = base_dirs(g, sb, cb, sg, cg);
+                    if p >= u * d[i] {
+                        cuts[n] = x;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        let cuts = &mut cuts[..n];
+        cuts.sort_by(f64::total_cmp);
+        let inside = |x: f64| {
+            let pose = pose_at(x);
+            if pose.pitch.cos() * pose.roll.cos() < self.cos_tilt_limit() {
+                return false;
+            }
+            match self.closure_positions(pose) {
+                Ok(p) => p.iter().all(|&q| q >= gp.p_min && q <= gp.p_max),
+                Err(_) => false,
+            }
+        };
+        let mut best = EMPTY_INTERVAL;
+        let mut best_dist = f64::INFINITY;
+        let mut consider = |c: Interval| {
+            let dist = if c.contains(0.0) {
+                0.0
+            } else {
+                c.lo.abs().min(c.hi.abs())
+            };
+            if dist < best_dist {
+                best = c;
+                best_dist = dist;
+            }
+        };
+        // Merge consecutive feasible windows into pieces.
+        let mut piece: Option<Interval> = None;
+        for w in cuts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if b - a < 1e-15 {
+                continue;
+            }
+            if inside(0.5 * (a + b)) {
+                piece = Some(match piece {
+                    Some(c) => Interval::new(c.lo, b),
+                    None => Interval::new(a, b),
+                });
+            } else if let Some(c) = piece.take() {
+                consider(c);
+            }
+        }
+        if let Some(c) = piece {
+            consider(c);
+        }
+        best
+    }
+}
+
+/// A probe along one axis: slider positions, their derivatives, and the
+/// stroke violation `g = max_i max(p_i − p_max, p_min − p_i)` (m, ≤ 0 inside)
+/// with the derivative of its active piece.
+#[derive(Clone, Copy)]
+struct Probe {
+    x: f64,
+    p: [f64; 2],
+    dp: [f64; 2],
+    g: f64,
+    dg: f64,
+}
+
+impl X360 {
+    /// Slider positions and derivatives along cockpit pitch (`along_roll ==
+    /// false`) or roll at the cockpit angles `(yaw, pitch, roll)`.
+    #[inline(always)]
+    fn probe(
+        &self,
+        sa: f64,
+        ca: f64,
+        x: f64,
+        fixed: (f64, f64),
+        along_roll: bool,
+    ) -> Option<Probe> {
+        let g = self.geometry();
+        let (sx, cx) = Dual::sin_cos_of(x, 1.0);
+        let (sf, cf) = (Dual::new(fixed.0, 0.0), Dual::new(fixed.1, 0.0));
+        let (sb, cb, sg, cg) = if along_roll {
+            (sf, cf, sx, cx)
+        } else {
+            (sx, cx, sf, cf)
+        };
+        if !(cb.v * cg.v > self.x2().cos_tilt_limit()) {
+            // Beyond the tilt of the workspace connected to home.
+            return None;
+        }
+        let (d, z) = cockpit_dirs(g, sa, ca, sb, cb, sg, cg);
+        let p = positions_from_dirs(g, d, z).ok()?;
+        let (lo, hi) = (g.p_min(), g.p_max());
+        let mut gv = f64::NEG_INFINITY;
+        let mut dg = 0.0;
+        for q in &p {
+            if q.v - hi > gv {
+                gv = q.v - hi;
+                dg = q.d;
+            }
+            if lo - q.v > gv {
+                gv = lo - q.v;
+                dg = -q.d;
+            }
+        }
+        Some(Probe {
+            x,
+            p: [p[0].v, p[1].v],
+            dp: [p[0].d, p[1].d],
+            g: gv,
+            dg,
+        })
+    }
+
+    /// The reachable interval along one cockpit axis.
+    fn axis_interval(&self, yaw: f64, fixed: f64, along_roll: bool) -> Interval {
+        if !(yaw.is_finite() && fixed.is_finite()) {
+            return EMPTY_INTERVAL;
+        }
+        let (sa, ca) = yaw.sin_cos();
+        let fixed = fixed.sin_cos();
+        let probe = |x: f64| self.probe(sa, ca, x, fixed, along_roll);
+        let Some(start) = self.find_inside(&probe) else {
+            return EMPTY_INTERVAL;
+        };
+        let lo = self.edge(&probe, start, -1.0);
+        let hi = self.edge(&probe, start, 1.0);
+        Interval::new(lo, hi)
+    }
+
+    /// A reachable point on the axis: 0 if reachable, else a few linearised
+    /// jumps toward the feasible set, else a coarse scan outward from 0.
+    fn find_inside(&self, probe: &impl Fn(f64) -> Option<Probe>) -> Option<Probe> {
+        let (lo, hi) = (self.geometry().p_min(), self.geometry().p_max());
+        let mut x = 0.0;
+        for _ in 0..6 {
+            let Some(pr) = probe(x) else { break };
+            if pr.g <= 0.0 {
+                return Some(pr);
+            }
+            // Linearised feasible step interval.
+            let mut win = Interval::EVERYTHING;
+            for i in 0..2 {
+                let (p, d) = (pr.p[i], pr.dp[i]);
+                if d.abs() < 1e-12 {
+                    if p < lo || p > hi {
+                        win = EMPTY_INTERVAL;
+                    }
+                    continue;
+                }
+                let (a, b) = ((lo - p) / d, (hi - p) / d);
+                win = win.intersect(&Interval::new(a.min(b), a.max(b)));
+            }
+            if win.is_empty() {
+                break;
+            }
+            let step = 0.5 * (win.lo.max(-MAX_STEP) + win.hi.min(MAX_STEP));
+            x = (x + step).clamp(-SEARCH_LIMIT, SEARCH_LIMIT);
+        }
+        const N: usize = 40;
+        for k in 1..=N {
+            for sgn in [1.0, -1.0] {
+                let x = sgn * SEARCH_LIMIT * k as f64 / N as f64;
+                if let Some(pr) = probe(x) {
+                    if pr.g <= 0.0 {
+                        return Some(pr);
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// The end of the reachable piece from `start` (inside) in direction
+    /// `dir` (±1), by safeguarded Newton on the active stroke constraint.
+    fn edge(&self, probe: &impl Fn(f64) -> Option<Probe>, start: Probe, dir: f64) -> f64 {
+        let (lo, hi) = (self.geometry().p_min(), self.geometry().p_max());
+        let limit = dir * SEARCH_LIMIT;
+        let mut a = start.x; // last inside point
+        let mut b: Option<f64> = None; // first known outside point
+        let mut cur = Some(start);
+        for _ in 0..60 {
+            let proposal = match cur {
+                Some(c) if c.g <= 0.0 => {
+                    // From inside: the nearest predicted stroke crossing ahead.
+                    let mut step = f64::INFINITY;
+                    for i in 0..2 {
+                        let d = c.dp[i] * dir;
+                        let t = if d > 0.0 {
+                            (hi - c.p[i]) / d
+                        } else if d < 0.0 {
+                            (lo - c.p[i]) / d
+                        } else {
+                            f64::INFINITY
+                        };
+                        step = step.min(t.max(0.0));
+                    }
+                    Some(c.x + dir * step.min(MAX_STEP))
+                }
+                Some(c) if c.dg != 0.0 => {
+                    // From outside: Newton on the violated constraint.
+                    let step = -c.g / c.dg;
+                    Some(c.x + step.clamp(-MAX_STEP, MAX_STEP))
+                }
+                _ => None,
+            };
+            // Keep the proposal strictly between the inside point and the
+            // outside point (bisect otherwise).
+            let far = b.unwrap_or(limit);
+            let between = |x: f64| (x - a) * dir > 0.0 && (far - x) * dir > 0.0;
+            let x = match proposal {
+                Some(x) if between(x) => x,
+                Some(x) if b.is_none() && (x - limit) * dir >= 0.0 => {
+                    // Predicted beyond the search limit: test the limit itself.
+                    limit
+                }
+                _ => 0.5 * (a + far),
+            };
+            let prev = cur.map_or(a, |c| c.x);
+            cur = probe(x);
+            match cur {
+                Some(c) if c.g <= 0.0 => {
+                    a = x;
+                    if x == limit {
+                        return limit;
+                    }
+                }
+                _ => b = Some(x),
+            }
+            let done_step = (x - prev).abs() < 1e-12;
+            let done_bracket = b.is_some_and(|bx| (bx - a).abs() < 1e-12);
+            if done_step || done_bracket {
+                break;
+            }
+        }
+        match cur {
+            Some(c) if c.g <= 1e-13 => c.x,
+            _ => a,
+        }
+    }
+
+    /// Largest cockpit pitch and roll rates `[|β̇|max, |γ̇|max]` (rad/s) at
+    /// `pose`, each with the other angles held, such that no slider exceeds
+    /// the slider speed limit: `v_max / max_i |∂p_i/∂x|`. Moving both axes at
+    /// once at these rates may exceed the limit (the slider rates add).
+    /// `[0, 0]` when a link cannot reach its rail at `pose` or the pose is
+    /// tilted beyond [`X2::tilt_limit`].
+    pub fn axis_rate_limits(&self, pose: &EulerPose) -> [f64; 2] {
+        if !pose.is_finite() {
+            return [0.0, 0.0];
+        }
+        let (sa, ca) = pose.yaw.sin_cos();
+        let v = self.slider_speed();
+        let mut out = [0.0; 2];
+        for (k, (x, fixed, along_roll)) in [
+            (pose.pitch, pose.roll, false),
+            (pose.roll, pose.pitch, true),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            match self.probe(sa, ca, x, fixed.sin_cos(), along_roll) {
+                Some(pr) => {
+                    let m = pr.dp[0].abs().max(pr.dp[1].abs());
+                    out[k] = if m > 0.0 { v / m } else { f64::INFINITY };
+                }
+                None => return [0.0, 0.0],
+            }
+        }
+        out
+    }
+}
+
+/// The X-360 workspace in cockpit Euler angles (SPEC sections 4–5).
+///
+/// * `pitch_interval(yaw, roll)`: cockpit pitch reachable at that cockpit
+///   yaw and roll, via the X-360 split and the stroke `[p_min, p_max]`;
+/// * `roll_interval(yaw, pitch)`: likewise for roll;
+/// * `yaw_interval()`: the turntable range (cockpit yaw equals the turntable
+///   angle at level; under tilt they differ by the split's twist);
+/// * `rate_limits(pose)`: [`X360::axis_rate_limits`].
+///
+/// Empty intervals are [`EMPTY_INTERVAL`]; nothing here returns NaN or
+/// allocates.
+impl Workspace for X360 {
+    #[inline]
+    fn pitch_interval(&self, yaw: f64, roll: f64) -> Interval {
+        self.axis_interval(yaw, roll, false)
+    }
+    #[inline]
+    fn roll_interval(&self, yaw: f64, pitch: f64) -> Interval {
+        self.axis_interval(yaw, pitch, true)
+    }
+    fn yaw_interval(&self) -> Interval {
+        self.geometry().turntable_range()
+    }
+    #[inline]
+    fn rate_limits(&self, pose: &EulerPose) -> [f64; 2] {
+        self.axis_rate_limits(pose)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trig_roots_solve_the_equation() {
+        let (r, n) = trig_roots(0.3, -0.4, 0.1);
+        assert_eq!(n, 2);
+        for x in r {
+            assert!((0.3 * x.cos() - 0.4 * x.sin() - 0.1).abs() < 1e-14);
+        }
+        assert_eq!(trig_roots(0.3, 0.4, 0.6).1, 0);
+    }
+
+    #[test]
+    fn closed_form_ends_sit_on_the_stroke() {
+        let x2 = X2::table1();
+        let g = *x2.geometry();
+        for roll in [-0.1, 0.0, 0.05] {
+            let i = x2.pitch_interval_at_roll(roll);
+            for end in [i.lo, i.hi] {
+                let p = x2.closure_positions(BaseAngles::new(end, roll)).unwrap();
+                let on = p
+                    .iter()
+                    .any(|&q| (q - g.p_min()).abs() < 1e-12 || (q - g.p_max()).abs() < 1e-12);
+                assert!(on, "roll {roll}: end {end} gives {p:?}");
+            }
+        }
+    }
+}
