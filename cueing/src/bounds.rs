@@ -40,7 +40,11 @@ impl Interval {
 
     /// Whether the interval has no points (`lo > hi`) or a NaN end.
     pub fn is_empty(&self) -> bool {
-        !(self.lo <= self.hi)
+        // Written so that a NaN end also counts as empty.
+        !matches!(
+            self.lo.partial_cmp(&self.hi),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        )
     }
 
     /// Whether `x` lies in the interval.
