@@ -9,8 +9,12 @@
   <use aircraft="c172x" initialize="ic_c172x_runway"/>
   <run start="0.0" end="90.0" dt="0.00833333333">
 
+    <!-- The segment being flown (1, 2, ... in time order), for the reports. -->
+    <property value="0"> bridge/segment </property>
+
     <event name="hold on brakes">
       <condition> simulation/sim-time-sec ge 0.0 </condition>
+      <set name="bridge/segment" value="1"/>
       <set name="fcs/mixture-cmd-norm" value="1.0"/>
       <set name="fcs/throttle-cmd-norm" value="0.0"/>
       <set name="fcs/left-brake-cmd-norm" value="1.0"/>
@@ -20,6 +24,7 @@
 
     <event name="take-off roll">
       <condition> simulation/sim-time-sec ge 6.0 </condition>
+      <set name="bridge/segment" value="2"/>
       <set name="fcs/left-brake-cmd-norm" value="0.0"/>
       <set name="fcs/right-brake-cmd-norm" value="0.0"/>
       <set name="fcs/throttle-cmd-norm" value="1.0" action="FG_RAMP" tc="1.5"/>
@@ -48,6 +53,7 @@
 
     <event name="rotate">
       <condition> velocities/vc-kts ge 55.0 </condition>
+      <set name="bridge/segment" value="3"/>
       <set name="fcs/elevator-cmd-norm" value="-0.10" action="FG_RAMP" tc="1.0"/>
       <notify>
         <property>velocities/vc-kts</property>
@@ -56,6 +62,7 @@
 
     <event name="initial climb">
       <condition> position/h-agl-ft ge 40.0 </condition>
+      <set name="bridge/segment" value="4"/>
       <set name="fcs/elevator-cmd-norm" value="-0.02" action="FG_RAMP" tc="2.0"/>
       <notify>
         <property>position/h-agl-ft</property>
@@ -64,6 +71,7 @@
 
     <event name="autopilot climb">
       <condition> position/h-agl-ft ge 150.0 </condition>
+      <set name="bridge/segment" value="5"/>
       <set name="fcs/elevator-cmd-norm" value="0.0" action="FG_RAMP" tc="2.0"/>
       <set name="ap/altitude_setpoint" value="1500.0"/>
       <set name="ap/altitude_hold" value="1"/>

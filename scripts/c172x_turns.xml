@@ -9,8 +9,12 @@
   <use aircraft="c172x" initialize="ic_c172x_cruise"/>
   <run start="0.0" end="120.0" dt="0.00833333333">
 
+    <!-- The segment being flown (1, 2, ... in time order), for the reports. -->
+    <property value="0"> bridge/segment </property>
+
     <event name="straight and level">
       <condition> simulation/sim-time-sec ge 0.0 </condition>
+      <set name="bridge/segment" value="1"/>
       <set name="fcs/mixture-cmd-norm" value="1.0"/>
       <set name="fcs/throttle-cmd-norm" value="0.75"/>
       <set name="ap/altitude_setpoint" value="3000.0"/>
@@ -21,6 +25,7 @@
 
     <event name="right turn to 090">
       <condition> simulation/sim-time-sec ge 15.0 </condition>
+      <set name="bridge/segment" value="2"/>
       <set name="ap/heading_setpoint" value="90.0"/>
       <notify>
         <property>attitude/psi-deg</property>
@@ -29,6 +34,7 @@
 
     <event name="straight after right turn">
       <condition> simulation/sim-time-sec ge 50.0 </condition>
+      <set name="bridge/segment" value="3"/>
       <notify>
         <property>attitude/psi-deg</property>
       </notify>
@@ -36,6 +42,7 @@
 
     <event name="left turn to 330">
       <condition> simulation/sim-time-sec ge 65.0 </condition>
+      <set name="bridge/segment" value="4"/>
       <set name="ap/heading_setpoint" value="330.0"/>
       <notify>
         <property>attitude/psi-deg</property>
@@ -44,6 +51,7 @@
 
     <event name="straight after left turn">
       <condition> simulation/sim-time-sec ge 105.0 </condition>
+      <set name="bridge/segment" value="5"/>
       <notify>
         <property>attitude/psi-deg</property>
       </notify>
