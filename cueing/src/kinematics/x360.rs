@@ -180,7 +180,7 @@ impl X360 {
         let (sb, cb) = pose.pitch.sin_cos();
         let (sg, cg) = pose.roll.sin_cos();
         let nz = cb * cg;
-        if !(nz > 0.0 && nz >= self.x2.cos_tilt_limit()) {
+        if !(nz > 0.0) {
             return Err(KinematicsError::TiltBeyondRange {
                 tilt: nz.clamp(-1.0, 1.0).acos(),
             });
@@ -188,6 +188,11 @@ impl X360 {
         let (d, z) = cockpit_dirs(g, sa, ca, sb, cb, sg, cg);
         let p = positions_from_dirs(g, d, z)?;
         check_stroke(g, p)?;
+        if nz < self.x2.cos_tilt_limit() {
+            return Err(KinematicsError::TiltBeyondRange {
+                tilt: nz.clamp(-1.0, 1.0).acos(),
+            });
+        }
         // Turntable: ψ_t = atan2(M10, M00) as in `split`.
         let sbcg = sb * cg;
         let nx = sbcg * ca + sg * sa;
