@@ -14,6 +14,7 @@ pub mod design;
 pub mod filters;
 pub mod frames;
 pub mod kinematics;
+pub mod limiter;
 pub mod params;
 pub mod roma;
 pub mod stage;
