@@ -62,11 +62,15 @@ fn bench_kinematics(c: &mut Criterion) {
     c.bench_function("x2_forward newton (seeded)", |b| {
         let ms: Vec<_> = ps
             .iter()
-            .map(|p| seat.x2().inverse(BaseAngles::new(p.pitch, p.roll)).unwrap())
+            .map(|p| {
+                seat.x2()
+                    .inverse(BaseAngles::new(0.6 * p.pitch, 0.6 * p.roll))
+                    .unwrap()
+            })
             .collect();
         b.iter(|| {
             k = (k + 1) & 63;
-            let seed = BaseAngles::new(ps[k].pitch + 0.003, ps[k].roll - 0.003);
+            let seed = BaseAngles::new(0.6 * ps[k].pitch + 0.003, 0.6 * ps[k].roll - 0.003);
             black_box(seat.x2().forward(black_box(ms[k]), seed))
         })
     });

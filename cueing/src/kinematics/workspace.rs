@@ -38,6 +38,9 @@ pub const EMPTY_INTERVAL: Interval = Interval {
 /// Largest |angle| the interval searches consider, rad (80°).
 pub const SEARCH_LIMIT: f64 = 1.396_263_401_595_463_4;
 
+/// A Newton step below this (rad) ends the search at the predicted crossing.
+const CONVERGED_STEP: f64 = 1e-6;
+
 /// Largest Newton step along an axis, rad.
 const MAX_STEP: f64 = 0.35;
 
@@ -325,11 +328,19 @@ impl X360 {
                         };
                         step = step.min(t.max(0.0));
                     }
+                    if step < CONVERGED_STEP {
+                        // Newton converges quadratically: the predicted
+                        // crossing is exact to ~1e-12 rad.
+                        return c.x + dir * step;
+                    }
                     Some(c.x + dir * step.min(MAX_STEP))
                 }
                 Some(c) if c.dg != 0.0 => {
                     // From outside: Newton on the violated constraint.
                     let step = -c.g / c.dg;
+                    if step.abs() < CONVERGED_STEP && (step * dir) < 0.0 {
+                        return c.x + step;
+                    }
                     Some(c.x + step.clamp(-MAX_STEP, MAX_STEP))
                 }
                 _ => None,
