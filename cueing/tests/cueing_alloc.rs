@@ -1,5 +1,7 @@
 //! `Cueing::step` allocates nothing: a counting global allocator (in its own
-//! test binary, since it affects every test in the binary).
+//! test binary, since it affects every test in the binary). Only allocations
+//! made on the measuring thread count: the test harness's own threads may
+//! allocate at any time.
 
 mod common;
 
@@ -7,22 +9,34 @@ use common::*;
 use cueing::frames::{MotionInput, Vec3};
 use cueing::Algorithm;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // Const-initialised: reading it never allocates.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -46,10 +60,12 @@ fn step_does_not_allocate() {
         inputs[200] = input(100.0, -100.0, 10.0, -10.0, 10.0);
         let mut sink = 0.0;
         let before = ALLOCS.load(Ordering::SeqCst);
+        COUNTING.with(|c| c.set(true));
         for u in &inputs {
             let o = cue.step(u, &ws);
             sink += o.pose.pitch;
         }
+        COUNTING.with(|c| c.set(false));
         let after = ALLOCS.load(Ordering::SeqCst);
         assert!(sink.is_finite());
         assert_eq!(
@@ -59,4 +75,14 @@ fn step_does_not_allocate() {
             after - before
         );
     }
+}
+
+#[test]
+fn the_counter_sees_an_allocation_on_this_thread() {
+    let before = ALLOCS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(16));
+    COUNTING.with(|c| c.set(false));
+    drop(v);
+    assert!(ALLOCS.load(Ordering::SeqCst) > before);
 }
