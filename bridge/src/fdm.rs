@@ -130,6 +130,9 @@ pub struct VehicleSample {
     pub h_agl_m: f64,
     /// Whether any landing gear carries weight.
     pub weight_on_wheels: bool,
+    /// Flight segment: the script's `bridge/segment` property (0 when the
+    /// script declares none).
+    pub segment: u32,
 }
 
 impl VehicleSample {
@@ -165,6 +168,10 @@ const SAMPLE_PROPERTIES: [(&str, f64); 16] = [
     ("simulation/sim-time-sec", 1.0),
 ];
 
+/// The property a script sets to number its flight segments (see
+/// [`crate::script`]).
+pub const SEGMENT_PROPERTY: &str = "bridge/segment";
+
 /// One JSBSim instance.
 ///
 /// `Send` (it may move to the dynamics thread) but not `Sync`: JSBSim is not
@@ -172,6 +179,7 @@ const SAMPLE_PROPERTIES: [(&str, f64); 16] = [
 pub struct Fdm {
     raw: NonNull<sys::jsb_fdm>,
     sample_handles: Option<[NonNull<sys::jsb_prop>; 16]>,
+    segment_handle: Option<NonNull<sys::jsb_prop>>,
     root: PathBuf,
     _not_sync: PhantomData<std::cell::Cell<()>>,
 }
@@ -302,6 +310,7 @@ impl Fdm {
         Ok(Self {
             raw,
             sample_handles: None,
+            segment_handle: None,
             root,
             _not_sync: PhantomData,
         })
@@ -389,6 +398,7 @@ impl Fdm {
             *slot = self.property(name)?.raw;
         }
         self.sample_handles = Some(handles);
+        self.segment_handle = self.property(SEGMENT_PROPERTY).ok().map(|p| p.raw);
         Ok(())
     }
 
@@ -425,6 +435,15 @@ impl Fdm {
             vc_mps: v[12],
             h_agl_m: v[13],
             weight_on_wheels: v[14] != 0.0,
+            segment: self.segment_handle.map_or(0, |h| {
+                // SAFETY: as above.
+                let s = unsafe { sys::jsb_prop_get(h.as_ptr()) };
+                if s.is_finite() && s >= 0.0 {
+                    s as u32
+                } else {
+                    0
+                }
+            }),
         })
     }
 

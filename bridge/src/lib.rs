@@ -1,9 +1,13 @@
 //! The motion-seat bridge: a safe JSBSim wrapper, the pipeline from flight
 //! dynamics to motor commands, and the reports.
 
+pub mod config;
+pub mod controller;
 pub mod fdm;
 pub mod flight;
 pub mod logging;
+pub mod pipeline;
 pub mod plot;
 pub mod script;
+pub mod tick;
 pub mod trace;

@@ -58,6 +58,9 @@ pub struct ScriptInfo {
     pub dt_s: Option<f64>,
     /// Event names, in file order.
     pub events: Vec<String>,
+    /// Segment names by number: entry `K` names the event that sets
+    /// `bridge/segment` to `K`; entry 0 is the time before the first one.
+    pub segments: Vec<String>,
 }
 
 impl ScriptInfo {
@@ -106,7 +109,30 @@ impl ScriptInfo {
             .filter(|n| n.has_tag_name("event"))
             .map(|n| n.attribute("name").unwrap_or("").to_string())
             .collect();
+        let mut segments = vec!["(start)".to_string()];
+        for ev in run.descendants().filter(|n| n.has_tag_name("event")) {
+            let set = ev.children().find(|n| {
+                n.has_tag_name("set")
+                    && n.attribute("name").map(str::trim) == Some(crate::fdm::SEGMENT_PROPERTY)
+            });
+            let Some(k) = set
+                .and_then(|n| n.attribute("value"))
+                .and_then(|v| v.trim().parse::<usize>().ok())
+            else {
+                continue;
+            };
+            if segments.len() <= k {
+                segments.resize(k + 1, String::new());
+            }
+            segments[k] = ev.attribute("name").unwrap_or("").to_string();
+        }
+        for (k, name) in segments.iter_mut().enumerate() {
+            if name.is_empty() {
+                *name = format!("segment {k}");
+            }
+        }
         Ok(Self {
+            segments,
             name: root.attribute("name").unwrap_or("").to_string(),
             aircraft,
             initialize,
@@ -141,7 +167,8 @@ mod tests {
   <use aircraft="c172x" initialize="ic_demo"/>
   <run start="0" end="12.5" dt="0.0083333">
     <event name="start engine"><condition>simulation/sim-time-sec ge 0.1</condition></event>
-    <event name="rotate"><condition>velocities/vc-kts ge 55</condition></event>
+    <event name="rotate"><condition>velocities/vc-kts ge 55</condition>
+      <set name="bridge/segment" value="1"/></event>
   </run>
 </runscript>"#;
 
@@ -153,6 +180,7 @@ mod tests {
         assert_eq!(s.end_s, 12.5);
         assert_eq!(s.dt_s, Some(0.0083333));
         assert_eq!(s.events, vec!["start engine", "rotate"]);
+        assert_eq!(s.segments, vec!["(start)", "rotate"]);
     }
 
     #[test]

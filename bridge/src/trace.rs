@@ -12,6 +12,7 @@
 //! | `vc_mps` | calibrated airspeed, m/s |
 //! | `h_agl_m` | altitude above ground, m |
 //! | `wow` | weight on wheels, 0 or 1 |
+//! | `segment` | flight segment number (the script's `bridge/segment`) |
 //!
 //! Numbers are written in their shortest round-trip form, so a trace read
 //! back gives the very same `f64`s.
@@ -21,7 +22,7 @@ use std::io::{self, Write};
 
 /// The header line of `vehicle.csv` (without the newline).
 pub const VEHICLE_CSV_HEADER: &str = "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps,\
-pdot_radps2,qdot_radps2,rdot_radps2,phi_rad,theta_rad,psi_rad,vc_mps,h_agl_m,wow";
+pdot_radps2,qdot_radps2,rdot_radps2,phi_rad,theta_rad,psi_rad,vc_mps,h_agl_m,wow,segment";
 
 /// Writes vehicle samples as CSV rows, without allocating per row.
 pub struct VehicleCsvWriter<W: Write> {
@@ -79,7 +80,10 @@ impl<W: Write> VehicleCsvWriter<W> {
         self.num(s.vc_mps, b',')?;
         self.num(s.h_agl_m, b',')?;
         self.out
-            .write_all(if s.weight_on_wheels { b"1\n" } else { b"0\n" })
+            .write_all(if s.weight_on_wheels { b"1," } else { b"0," })?;
+        let mut b = itoa::Buffer::new();
+        self.out.write_all(b.format(s.segment).as_bytes())?;
+        self.out.write_all(b"\n")
     }
 
     /// Flushes and returns the underlying writer.
@@ -108,6 +112,6 @@ mod tests {
         assert_eq!(lines.len(), 2);
         assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
         assert!(lines[1].starts_with("0.5,0.1,-0.2,-9.81,"), "{}", lines[1]);
-        assert!(lines[1].ends_with(",1"));
+        assert!(lines[1].ends_with(",1,0"));
     }
 }

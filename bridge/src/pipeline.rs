@@ -1,0 +1,408 @@
+//! The headless pipeline: JSBSim → lock-free channel → cueing thread →
+//! motor commands → output stage.
+//!
+//! Three threads:
+//!
+//! 1. **dynamics** steps JSBSim as fast as it can and pushes each vehicle
+//!    sample (stamped with its sim time) into a bounded crossbeam channel;
+//! 2. **cueing** resamples the samples onto the control period `T` by sim
+//!    time (linear interpolation between the two JSBSim samples around each
+//!    tick, so the result does not depend on thread timing), converts the
+//!    frame once ([`MotionInput::from_jsbsim_body`]) and runs one
+//!    [`Controller`] per algorithm; it never locks, allocates, logs or does
+//!    I/O in its loop — records go out by value through a second channel;
+//! 3. **output** (the calling thread) writes `vehicle.csv` and `ticks.csv`
+//!    and keeps the records for the report.
+//!
+//! The same [`Resampler`] and controllers serve `bridge cue` on a recorded
+//! trace, which therefore reproduces the ticks of the flight that wrote it.
+
+use crate::config::{CabinetConfig, ConfigError};
+use crate::controller::Controller;
+use crate::fdm::{Fdm, FdmError, VehicleSample};
+use crate::flight::{load, FlyError, FlyOptions};
+use crate::script::ScriptInfo;
+use crate::tick::{TickRecord, TicksCsvWriter};
+use crate::trace::VehicleCsvWriter;
+use crossbeam_channel::{bounded, select, Receiver};
+use cueing::frames::{MotionInput, Vec3};
+use cueing::Algorithm;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Errors of the pipeline.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// Loading or flying failed.
+    #[error(transparent)]
+    Fly(#[from] FlyError),
+    /// JSBSim failed while stepping.
+    #[error(transparent)]
+    Fdm(#[from] FdmError),
+    /// The configuration was refused.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// An output file cannot be written.
+    #[error("writing {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A worker thread panicked.
+    #[error("the {0} thread stopped unexpectedly")]
+    Thread(&'static str),
+}
+
+/// Resamples a stream of vehicle samples onto control ticks `t_k = t_0 + k·T`.
+///
+/// Each tick takes the linear interpolation of the two samples around it
+/// (the segment and weight on wheels of the earlier one). Deterministic:
+/// the ticks depend only on the samples.
+#[derive(Debug, Clone)]
+pub struct Resampler {
+    period: f64,
+    t0: Option<f64>,
+    k: u64,
+    prev: Option<VehicleSample>,
+}
+
+impl Resampler {
+    /// A resampler at period `T` (s).
+    pub fn new(period: f64) -> Self {
+        Self {
+            period,
+            t0: None,
+            k: 0,
+            prev: None,
+        }
+    }
+
+    /// Feeds one sample; calls `tick(k, t_k, sample at t_k)` for each control
+    /// tick it completes.
+    #[inline]
+    pub fn push(&mut self, s: &VehicleSample, mut tick: impl FnMut(u64, f64, &VehicleSample)) {
+        let t0 = *self.t0.get_or_insert(s.t_s);
+        let Some(prev) = self.prev else {
+            tick(0, t0, s);
+            self.k = 1;
+            self.prev = Some(*s);
+            return;
+        };
+        loop {
+            let tk = t0 + self.k as f64 * self.period;
+            if tk > s.t_s + 1e-9 {
+                break;
+            }
+            let span = s.t_s - prev.t_s;
+            let a = if span > 0.0 {
+                ((tk - prev.t_s) / span).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            let at = interpolate(&prev, s, a, tk);
+            tick(self.k, tk, &at);
+            self.k += 1;
+        }
+        self.prev = Some(*s);
+    }
+}
+
+fn lerp3(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
+    [
+        a[0] + t * (b[0] - a[0]),
+        a[1] + t * (b[1] - a[1]),
+        a[2] + t * (b[2] - a[2]),
+    ]
+}
+
+fn interpolate(p: &VehicleSample, s: &VehicleSample, a: f64, t: f64) -> VehicleSample {
+    // Heading may wrap: interpolate it across the shorter way.
+    let mut psi = s.euler[2];
+    let d = psi - p.euler[2];
+    if d > std::f64::consts::PI {
+        psi -= std::f64::consts::TAU;
+    } else if d < -std::f64::consts::PI {
+        psi += std::f64::consts::TAU;
+    }
+    let mut euler = lerp3(p.euler, [s.euler[0], s.euler[1], psi], a);
+    euler[2] = euler[2].rem_euclid(std::f64::consts::TAU);
+    VehicleSample {
+        t_s: t,
+        specific_force_body: lerp3(p.specific_force_body, s.specific_force_body, a),
+        body_rates: lerp3(p.body_rates, s.body_rates, a),
+        body_accel: lerp3(p.body_accel, s.body_accel, a),
+        euler,
+        vc_mps: p.vc_mps + a * (s.vc_mps - p.vc_mps),
+        h_agl_m: p.h_agl_m + a * (s.h_agl_m - p.h_agl_m),
+        weight_on_wheels: p.weight_on_wheels,
+        segment: if a >= 1.0 { s.segment } else { p.segment },
+    }
+}
+
+/// The cueing input of a vehicle sample: the one place body axes become
+/// platform axes.
+#[inline]
+pub fn motion_input(s: &VehicleSample) -> MotionInput {
+    let f = s.specific_force_body;
+    let w = s.body_rates;
+    MotionInput::from_jsbsim_body(Vec3::new(f[0], f[1], f[2]), Vec3::new(w[0], w[1], w[2]))
+}
+
+/// The controllers of one run, one per algorithm, fed tick by tick.
+#[derive(Debug, Clone)]
+pub struct CueingRun {
+    controllers: Vec<Controller>,
+    resampler: Resampler,
+}
+
+impl CueingRun {
+    /// Controllers for `algorithms` on `cabinet`.
+    pub fn new(cabinet: &CabinetConfig, algorithms: &[Algorithm]) -> Result<Self, ConfigError> {
+        let controllers = algorithms
+            .iter()
+            .map(|a| Controller::new(cabinet, *a))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            resampler: Resampler::new(cabinet.cueing.period_s),
+            controllers,
+        })
+    }
+
+    /// Feeds one vehicle sample; calls `emit` with every tick record (for
+    /// each completed tick, one per algorithm, in the order given).
+    #[inline]
+    pub fn push(&mut self, s: &VehicleSample, mut emit: impl FnMut(TickRecord)) {
+        let controllers = &mut self.controllers;
+        self.resampler.push(s, |_, t, at| {
+            let input = motion_input(at);
+            for c in controllers.iter_mut() {
+                let started = Instant::now();
+                let out = c.tick(t, &input);
+                let ns = started.elapsed().as_nanos() as u64;
+                emit(TickRecord {
+                    out,
+                    segment: at.segment,
+                    algorithm: c.algorithm(),
+                    compute_ns: ns,
+                });
+            }
+        });
+    }
+}
+
+/// What a headless run needs.
+#[derive(Debug, Clone)]
+pub struct PipelineOptions {
+    /// Script, output directory, data root, JSBSim step.
+    pub fly: FlyOptions,
+    /// The cabinet (with the aircraft's motion profile applied).
+    pub cabinet: CabinetConfig,
+    /// The algorithms to run side by side.
+    pub algorithms: Vec<Algorithm>,
+}
+
+/// What a headless run produced.
+#[derive(Debug, Clone)]
+pub struct PipelineResult {
+    /// The script's header (segment names among it).
+    pub script: ScriptInfo,
+    /// Every tick record, ordered by tick then algorithm.
+    pub ticks: Vec<TickRecord>,
+    /// JSBSim samples fed (the initial conditions and every step).
+    pub samples: u64,
+    /// Simulated time at the end, s.
+    pub sim_time_s: f64,
+    /// Wall-clock time of the run, s.
+    pub wall_s: f64,
+    /// `vehicle.csv`.
+    pub vehicle_csv: PathBuf,
+    /// `ticks.csv`.
+    pub ticks_csv: PathBuf,
+}
+
+/// Flies the script headless through the whole chain; `progress` gets the
+/// sim time now and then.
+pub fn run(
+    options: &PipelineOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<PipelineResult, PipelineError> {
+    let (mut fdm, script) = load(&options.fly)?;
+    let mut cueing = CueingRun::new(&options.cabinet, &options.algorithms)?;
+    let out_dir = &options.fly.out_dir;
+    std::fs::create_dir_all(out_dir).map_err(|source| PipelineError::Io {
+        path: out_dir.clone(),
+        source,
+    })?;
+    let vehicle_csv = out_dir.join("vehicle.csv");
+    let ticks_csv = out_dir.join("ticks.csv");
+    let create = |p: &PathBuf| {
+        File::create(p)
+            .map(|f| BufWriter::with_capacity(1 << 16, f))
+            .map_err(|source| PipelineError::Io {
+                path: p.clone(),
+                source,
+            })
+    };
+    let io = |p: &PathBuf| {
+        let p = p.clone();
+        move |source| PipelineError::Io { path: p, source }
+    };
+    let mut vehicle = VehicleCsvWriter::new(create(&vehicle_csv)?).map_err(io(&vehicle_csv))?;
+    let mut ticks_w = TicksCsvWriter::new(create(&ticks_csv)?).map_err(io(&ticks_csv))?;
+
+    let started = Instant::now();
+    let first = fdm.sample()?;
+    let (sample_tx, sample_rx) = bounded::<VehicleSample>(4096);
+    let (trace_tx, trace_rx) = bounded::<VehicleSample>(4096);
+    let (tick_tx, tick_rx) = bounded::<TickRecord>(8192);
+
+    let mut ticks = Vec::with_capacity(
+        (script.end_s / options.cabinet.cueing.period_s) as usize * options.algorithms.len() + 16,
+    );
+    let mut samples = 0u64;
+    let mut last_t = first.t_s;
+    let (dyn_result, cue_result) = std::thread::scope(|scope| -> Result<_, PipelineError> {
+        let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, first, &sample_tx, &trace_tx));
+        let cue = scope.spawn(move || {
+            for s in sample_rx.iter() {
+                cueing.push(&s, |r| {
+                    // The output thread only stops receiving on an error,
+                    // after which nothing more matters.
+                    let _ = tick_tx.send(r);
+                });
+            }
+        });
+        let write_result = output_loop(
+            &trace_rx,
+            &tick_rx,
+            &mut vehicle,
+            &mut ticks_w,
+            &mut ticks,
+            &mut samples,
+            &mut last_t,
+            &mut progress,
+            (&vehicle_csv, &ticks_csv),
+        );
+        // On a write error, dropping the receivers stops the producers.
+        drop(trace_rx);
+        drop(tick_rx);
+        let d = dynamics
+            .join()
+            .map_err(|_| PipelineError::Thread("dynamics"))?;
+        let c = cue.join().map_err(|_| PipelineError::Thread("cueing"));
+        write_result?;
+        Ok((d, c))
+    })?;
+    dyn_result?;
+    cue_result?;
+    vehicle.finish().map_err(io(&vehicle_csv))?;
+    ticks_w.finish().map_err(io(&ticks_csv))?;
+    progress(last_t);
+    Ok(PipelineResult {
+        script,
+        ticks,
+        samples,
+        sim_time_s: last_t,
+        wall_s: started.elapsed().as_secs_f64(),
+        vehicle_csv,
+        ticks_csv,
+    })
+}
+
+fn dynamics_loop(
+    fdm: &mut Fdm,
+    first: VehicleSample,
+    to_cueing: &crossbeam_channel::Sender<VehicleSample>,
+    to_trace: &crossbeam_channel::Sender<VehicleSample>,
+) -> Result<(), PipelineError> {
+    let mut s = first;
+    loop {
+        if !s.is_finite() {
+            return Err(FlyError::NonFinite { t_s: s.t_s }.into());
+        }
+        if to_trace.send(s).is_err() || to_cueing.send(s).is_err() {
+            return Ok(()); // the output stage stopped (it reports why)
+        }
+        match fdm.step()? {
+            Some(next) => s = next,
+            None => return Ok(()),
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn output_loop<W: std::io::Write, X: std::io::Write>(
+    trace_rx: &Receiver<VehicleSample>,
+    tick_rx: &Receiver<TickRecord>,
+    vehicle: &mut VehicleCsvWriter<W>,
+    ticks_w: &mut TicksCsvWriter<X>,
+    ticks: &mut Vec<TickRecord>,
+    samples: &mut u64,
+    last_t: &mut f64,
+    progress: &mut impl FnMut(f64),
+    paths: (&PathBuf, &PathBuf),
+) -> Result<(), PipelineError> {
+    let mut trace_open = true;
+    let mut ticks_open = true;
+    while trace_open || ticks_open {
+        select! {
+            recv(trace_rx) -> msg => match msg {
+                Ok(s) => {
+                    vehicle.write(&s).map_err(|source| PipelineError::Io { path: paths.0.clone(), source })?;
+                    *samples += 1;
+                    *last_t = s.t_s;
+                    if *samples % 4096 == 0 {
+                        progress(s.t_s);
+                    }
+                }
+                Err(_) => trace_open = false,
+            },
+            recv(tick_rx) -> msg => match msg {
+                Ok(r) => {
+                    ticks_w.write(&r).map_err(|source| PipelineError::Io { path: paths.1.clone(), source })?;
+                    ticks.push(r);
+                }
+                Err(_) => ticks_open = false,
+            },
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, fx: f64) -> VehicleSample {
+        VehicleSample {
+            t_s: t,
+            specific_force_body: [fx, 0.0, -9.81],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn resampler_interpolates_onto_the_period() {
+        let mut r = Resampler::new(0.01);
+        let mut got = Vec::new();
+        // JSBSim-like 120 Hz samples with fx = t.
+        for j in 0..=120 {
+            let t = j as f64 / 120.0;
+            r.push(&sample(t, t), |k, tk, s| {
+                got.push((k, tk, s.specific_force_body[0]))
+            });
+        }
+        assert_eq!(got.len(), 101, "ticks 0..=100 over one second");
+        for (k, tk, fx) in got {
+            assert!((tk - k as f64 * 0.01).abs() < 1e-12);
+            assert!(
+                (fx - tk).abs() < 1e-12,
+                "linear data interpolates exactly: {fx} vs {tk}"
+            );
+        }
+    }
+}

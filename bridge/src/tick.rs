@@ -1,0 +1,206 @@
+//! The control-tick record: one row per tick and algorithm of `ticks.csv`.
+//!
+//! `ticks.csv` is written in long form: one row per control tick **and per
+//! algorithm**, ordered by tick, then algorithm (`roma` before `clwf` when
+//! both run). Columns (platform frame P: x fwd, y left, z up; SI units,
+//! the unit is in every name):
+//!
+//! | columns | meaning |
+//! |---|---|
+//! | `k`, `t_s`, `segment`, `algorithm` | tick index, time (s), flight segment, `roma` or `clwf` |
+//! | `ax_ref_mps2 ay_ref_mps2 az_ref_mps2` | reference specific force at the head |
+//! | `wx_ref_radps wy_ref_radps wz_ref_radps` | reference body angular velocity |
+//! | `ax_demand_mps2 ay_demand_mps2` | scaled, high-passed onset demand `â_hp` |
+//! | `ax_vehicle_hp_mps2 ay_vehicle_hp_mps2` | unscaled high-passed specific force |
+//! | `yaw_rad pitch_rad roll_rad` | cockpit pose the cueing commands |
+//! | `yaw_rate_radps pitch_rate_radps roll_rate_radps` | its Euler-angle rates |
+//! | `b_yaw_rad b_pitch_rad b_roll_rad` | the raw classical command |
+//! | `w_pitch w_roll` | ROMA weights (dimensionless) |
+//! | `kkt_yaw kkt_pitch kkt_roll` | the active KKT case per axis |
+//! | `p1_m p2_m turntable_rad` | motor coordinates sent (after the limiter) |
+//! | `p1_counts p2_counts turntable_counts` | the same in motor counts |
+//! | `sent_yaw_rad sent_pitch_rad sent_roll_rad` | pose the sent command produces |
+//! | `ax_onset_mps2 ay_onset_mps2` | onset acceleration the sent motion delivers at the head |
+//! | `limited ik_failed rejected` | limiter acted, no inverse kinematics, input rejected (0/1) |
+//!
+//! Compute times are not written (they differ run to run and would break
+//! byte-identical traces); the report summarises them.
+
+use crate::controller::TickOut;
+use cueing::roma::KktCase;
+use cueing::Algorithm;
+use std::io::{self, Write};
+
+/// One control tick of one algorithm, as the pipeline records it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TickRecord {
+    /// What the controller produced.
+    pub out: TickOut,
+    /// Flight segment (0 before the first segment event).
+    pub segment: u32,
+    /// Which algorithm.
+    pub algorithm: Algorithm,
+    /// Time the controller took for this tick, ns.
+    pub compute_ns: u64,
+}
+
+/// The header of `ticks.csv` (without the newline).
+pub const TICKS_CSV_HEADER: &str = "k,t_s,segment,algorithm,\
+ax_ref_mps2,ay_ref_mps2,az_ref_mps2,wx_ref_radps,wy_ref_radps,wz_ref_radps,\
+ax_demand_mps2,ay_demand_mps2,ax_vehicle_hp_mps2,ay_vehicle_hp_mps2,\
+yaw_rad,pitch_rad,roll_rad,yaw_rate_radps,pitch_rate_radps,roll_rate_radps,\
+b_yaw_rad,b_pitch_rad,b_roll_rad,w_pitch,w_roll,kkt_yaw,kkt_pitch,kkt_roll,\
+p1_m,p2_m,turntable_rad,p1_counts,p2_counts,turntable_counts,\
+sent_yaw_rad,sent_pitch_rad,sent_roll_rad,ax_onset_mps2,ay_onset_mps2,\
+limited,ik_failed,rejected";
+
+/// The name of an algorithm in files and reports.
+pub fn algorithm_name(a: Algorithm) -> &'static str {
+    match a {
+        Algorithm::Roma => "roma",
+        Algorithm::Clwf => "clwf",
+    }
+}
+
+/// The name of a KKT case in files and reports.
+pub fn kkt_name(c: KktCase) -> &'static str {
+    match c {
+        KktCase::Interior => "interior",
+        KktCase::Position => "position",
+        KktCase::Rate => "rate",
+        KktCase::Acceleration => "acceleration",
+        KktCase::Braking => "braking",
+        KktCase::TargetBraking => "target_braking",
+        KktCase::Recovery => "recovery",
+    }
+}
+
+/// Writes tick records as CSV rows, without allocating per row.
+pub struct TicksCsvWriter<W: Write> {
+    out: W,
+    fmt: ryu::Buffer,
+    int: itoa::Buffer,
+}
+
+impl<W: Write> std::fmt::Debug for TicksCsvWriter<W> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TicksCsvWriter").finish_non_exhaustive()
+    }
+}
+
+impl<W: Write> TicksCsvWriter<W> {
+    /// Starts `ticks.csv` on `out` and writes the header.
+    pub fn new(mut out: W) -> io::Result<Self> {
+        out.write_all(TICKS_CSV_HEADER.as_bytes())?;
+        out.write_all(b"\n")?;
+        Ok(Self {
+            out,
+            fmt: ryu::Buffer::new(),
+            int: itoa::Buffer::new(),
+        })
+    }
+
+    fn f(&mut self, v: f64) -> io::Result<()> {
+        if v.is_finite() {
+            self.out.write_all(self.fmt.format_finite(v).as_bytes())?;
+        } else {
+            self.out.write_all(if v.is_nan() {
+                b"NaN"
+            } else if v > 0.0 {
+                b"inf"
+            } else {
+                b"-inf"
+            })?;
+        }
+        self.out.write_all(b",")
+    }
+
+    fn i(&mut self, v: i64) -> io::Result<()> {
+        self.out.write_all(self.int.format(v).as_bytes())?;
+        self.out.write_all(b",")
+    }
+
+    fn s(&mut self, v: &str) -> io::Result<()> {
+        self.out.write_all(v.as_bytes())?;
+        self.out.write_all(b",")
+    }
+
+    /// Writes one row.
+    pub fn write(&mut self, r: &TickRecord) -> io::Result<()> {
+        let o = &r.out;
+        let d = &o.cue.diag;
+        self.i(o.k as i64)?;
+        self.f(o.t_s)?;
+        self.i(r.segment as i64)?;
+        self.s(algorithm_name(r.algorithm))?;
+        for v in o
+            .input
+            .specific_force
+            .iter()
+            .chain(o.input.angular_velocity.iter())
+        {
+            self.f(*v)?;
+        }
+        for v in d.onset_demand.iter().chain(&d.onset_unscaled) {
+            self.f(*v)?;
+        }
+        let p = o.cue.pose;
+        let w = o.cue.rate;
+        for v in [p.yaw, p.pitch, p.roll, w.yaw, w.pitch, w.roll] {
+            self.f(v)?;
+        }
+        for v in d.classical_command {
+            self.f(v)?;
+        }
+        self.f(d.pitch.w)?;
+        self.f(d.roll.w)?;
+        for c in [
+            d.yaw.solution.case,
+            d.pitch.solution.case,
+            d.roll.solution.case,
+        ] {
+            self.s(kkt_name(c))?;
+        }
+        for v in [o.cmd.p1, o.cmd.p2, o.cmd.turntable] {
+            self.f(v)?;
+        }
+        for c in o.counts {
+            self.i(c)?;
+        }
+        let s = o.sent_pose;
+        for v in [s.yaw, s.pitch, s.roll, o.onset_sent[0], o.onset_sent[1]] {
+            self.f(v)?;
+        }
+        self.i(o.limited as i64)?;
+        self.i(o.ik_failed as i64)?;
+        self.out
+            .write_all(if d.input_rejected { b"1\n" } else { b"0\n" })
+    }
+
+    /// Flushes and returns the underlying writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn row_matches_header() {
+        let mut w = TicksCsvWriter::new(Vec::new()).unwrap();
+        w.write(&TickRecord {
+            out: TickOut::default(),
+            segment: 3,
+            algorithm: Algorithm::Clwf,
+            compute_ns: 5,
+        })
+        .unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let lines: Vec<_> = text.lines().collect();
+        assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
+        assert!(lines[1].starts_with("0,0.0,3,clwf,"), "{}", lines[1]);
+    }
+}
