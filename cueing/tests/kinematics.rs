@@ -450,3 +450,164 @@ proptest! {
         }
     }
 }
+
+/// The slow, obviously correct workspace: a cockpit pose is reachable when
+/// the X-360 split puts the plate within the tilt limit, both links reach
+/// their rails and both sliders lie inside the exact stroke (no tolerance).
+fn reachable_reference(seat: &X360, pose: &EulerPose) -> bool {
+    let g = seat.geometry();
+    if !(pose.pitch.cos() * pose.roll.cos() > seat.x2().tilt_limit().cos()) {
+        return false;
+    }
+    let Ok((base, _)) = X360::split(pose) else {
+        return false;
+    };
+    match seat.x2().closure_positions(base) {
+        Ok(p) => p.iter().all(|&q| q >= g.p_min() && q <= g.p_max()),
+        Err(_) => false,
+    }
+}
+
+/// Every reachable piece along one cockpit axis within ±`SEARCH_LIMIT`, by
+/// a dense scan and bisection of each change (ends exact to ~1e-15 rad).
+fn reference_pieces(inside: impl Fn(f64) -> bool) -> Vec<(f64, f64)> {
+    use cueing::kinematics::workspace::SEARCH_LIMIT;
+    const N: usize = 4000;
+    let at = |k: usize| -SEARCH_LIMIT + 2.0 * SEARCH_LIMIT * k as f64 / N as f64;
+    let cross = |mut a: f64, mut b: f64| {
+        // `a` inside, `b` outside: the last inside point.
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if m == a || m == b {
+                break;
+            }
+            if inside(m) {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        a
+    };
+    let mut pieces = Vec::new();
+    let mut open: Option<f64> = None;
+    let mut prev = (at(0), inside(at(0)));
+    if prev.1 {
+        open = Some(prev.0);
+    }
+    for k in 1..=N {
+        let x = at(k);
+        let now = inside(x);
+        match (prev.1, now) {
+            (false, true) => open = Some(cross(x, prev.0)),
+            (true, false) => {
+                pieces.push((open.take().unwrap(), cross(prev.0, x)));
+            }
+            _ => {}
+        }
+        prev = (x, now);
+    }
+    if let Some(lo) = open {
+        pieces.push((lo, SEARCH_LIMIT));
+    }
+    pieces
+}
+
+/// The fast interval is the reference piece containing 0 when 0 is
+/// reachable, otherwise one of the reference pieces; empty when none.
+fn check_against_reference(
+    got: cueing::bounds::Interval,
+    pieces: &[(f64, f64)],
+    zero_inside: bool,
+) -> Result<(), String> {
+    const TOL: f64 = 1e-9;
+    const SLIVER: f64 = 0.05;
+    if pieces.is_empty() {
+        return if got.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("{got:?} but nothing is reachable"))
+        };
+    }
+    let matches = |&&(lo, hi): &&(f64, f64)| (got.lo - lo).abs() < TOL && (got.hi - hi).abs() < TOL;
+    if zero_inside {
+        let piece = pieces
+            .iter()
+            .find(|&&(lo, hi)| lo <= 0.0 && 0.0 <= hi)
+            .ok_or("0 reachable but in no piece")?;
+        if matches(&piece) {
+            Ok(())
+        } else {
+            Err(format!("{got:?} vs reference piece {piece:?}"))
+        }
+    } else if pieces.iter().any(|p| matches(&p)) {
+        Ok(())
+    } else if got.is_empty() && pieces.iter().all(|&(lo, hi)| hi - lo < SLIVER) {
+        // Known limitation (unchanged by the fast path): with 0 out of reach
+        // the start search scans at a coarse spacing and may miss slivers.
+        Ok(())
+    } else {
+        Err(format!(
+            "{got:?} is none of the reference pieces {pieces:?}"
+        ))
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Both interval functions agree with the dense-scan reference to 1e-9 rad.
+    #[test]
+    fn intervals_match_a_dense_scan_reference(
+        yaw in -7.0f64..7.0,
+        other in -0.4f64..0.4,
+        phi in 21.0f64..69.0,
+    ) {
+        let seat = x360_at(phi);
+        let pitch_inside = |b: f64| reachable_reference(&seat, &EulerPose::new(yaw, b, other));
+        let got = seat.pitch_interval(yaw, other);
+        let r = check_against_reference(got, &reference_pieces(pitch_inside), pitch_inside(0.0));
+        prop_assert!(r.is_ok(), "pitch_interval({yaw}, {other}) at φ {phi}: {}", r.unwrap_err());
+        let roll_inside = |g: f64| reachable_reference(&seat, &EulerPose::new(yaw, other, g));
+        let got = seat.roll_interval(yaw, other);
+        let r = check_against_reference(got, &reference_pieces(roll_inside), roll_inside(0.0));
+        prop_assert!(r.is_ok(), "roll_interval({yaw}, {other}) at φ {phi}: {}", r.unwrap_err());
+    }
+}
+
+#[test]
+fn intervals_match_the_reference_on_a_grid() {
+    // Deterministic coverage of yaw round the turn, including the quadrants
+    // where one slider barely moves along the axis.
+    for phi in [21.0, 45.0, 69.0] {
+        let seat = x360_at(phi);
+        for iy in 0..48 {
+            let yaw = -std::f64::consts::PI + std::f64::consts::TAU * iy as f64 / 48.0;
+            for other in [-0.3, -0.12, -0.02, 0.0, 0.07, 0.2] {
+                let pitch_inside =
+                    |b: f64| reachable_reference(&seat, &EulerPose::new(yaw, b, other));
+                let got = seat.pitch_interval(yaw, other);
+                let r = check_against_reference(
+                    got,
+                    &reference_pieces(pitch_inside),
+                    pitch_inside(0.0),
+                );
+                assert!(
+                    r.is_ok(),
+                    "pitch_interval({yaw}, {other}) at φ {phi}: {}",
+                    r.unwrap_err()
+                );
+                let roll_inside =
+                    |g: f64| reachable_reference(&seat, &EulerPose::new(yaw, other, g));
+                let got = seat.roll_interval(yaw, other);
+                let r =
+                    check_against_reference(got, &reference_pieces(roll_inside), roll_inside(0.0));
+                assert!(
+                    r.is_ok(),
+                    "roll_interval({yaw}, {other}) at φ {phi}: {}",
+                    r.unwrap_err()
+                );
+            }
+        }
+    }
+}
