@@ -16,11 +16,21 @@
       <condition> simulation/sim-time-sec ge 0.0 </condition>
       <set name="bridge/segment" value="1"/>
       <set name="fcs/mixture-cmd-norm" value="1.0"/>
-      <set name="fcs/throttle-cmd-norm" value="0.75"/>
+      <set name="fcs/throttle-cmd-norm" value="0.65"/>
+      <!-- Trim first, so the flight starts without the untrimmed initial
+           conditions' start-up transient. -->
+      <set name="simulation/do_simple_trim" value="0"/>
       <set name="ap/altitude_setpoint" value="3000.0"/>
-      <set name="ap/altitude_hold" value="1"/>
       <set name="ap/heading_setpoint" value="0.0"/>
       <set name="ap/heading_hold" value="1"/>
+    </event>
+
+    <!-- Not a segment: the altitude hold waits until its lagged altitude
+         error has forgotten the first step (flown before the setpoint was
+         set), or it would pitch the aircraft down at the start. -->
+    <event name="engage altitude hold">
+      <condition> simulation/sim-time-sec ge 5.0 </condition>
+      <set name="ap/altitude_hold" value="1"/>
     </event>
 
     <event name="right turn to 090">

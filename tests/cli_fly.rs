@@ -43,11 +43,21 @@ fn fly_writes_vehicle_csv_and_nothing_else() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     assert_eq!(entries, vec!["run1".to_string()]);
-    let files: Vec<_> = std::fs::read_dir(cwd.path().join("run1"))
+    let mut files: Vec<_> = std::fs::read_dir(cwd.path().join("run1"))
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(files, vec!["vehicle.csv".to_string()]);
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "plots",
+            "report.json",
+            "report.md",
+            "ticks.csv",
+            "vehicle.csv"
+        ]
+    );
 
     let csv = std::fs::read_to_string(cwd.path().join("run1/vehicle.csv")).unwrap();
     let mut lines = csv.lines();
@@ -62,6 +72,72 @@ fn fly_writes_vehicle_csv_and_nothing_else() {
     assert!(rows
         .iter()
         .all(|r| r.split(',').count() == header.split(',').count()));
+}
+
+#[test]
+fn a_bad_config_is_refused_before_any_motion() {
+    let cwd = tempfile::tempdir().unwrap();
+    std::fs::write(
+        cwd.path().join("cab.toml"),
+        "[limits]\nslider_speed_mps = 0.0\n",
+    )
+    .unwrap();
+    let out = bridge()
+        .current_dir(cwd.path())
+        .args(["fly", "--config", "cab.toml", "--out", "o"])
+        .arg(common::script("c172x_turns.xml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("limits.slider_speed_mps"),
+        "names the field: {err}"
+    );
+    assert!(
+        !cwd.path().join("o").exists(),
+        "nothing was flown or written"
+    );
+}
+
+#[test]
+fn config_print_default_is_a_valid_config() {
+    let cwd = tempfile::tempdir().unwrap();
+    let out = bridge()
+        .args(["config", "--print-default"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    std::fs::write(cwd.path().join("d.toml"), &out.stdout).unwrap();
+    let check = bridge()
+        .current_dir(cwd.path())
+        .args(["config", "--check", "d.toml"])
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    assert_eq!(check.stdout, out.stdout, "the default round-trips");
+}
+
+#[test]
+fn cue_names_the_bad_line_of_a_trace() {
+    let cwd = tempfile::tempdir().unwrap();
+    std::fs::write(
+        cwd.path().join("t.csv"),
+        "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.005,0,0,-9.8,0,0,0\n",
+    )
+    .unwrap();
+    let out = bridge()
+        .current_dir(cwd.path())
+        .args(["cue", "--input", "t.csv", "--out", "o"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 4") && err.contains("backwards"), "{err}");
 }
 
 #[test]

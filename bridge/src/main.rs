@@ -24,8 +24,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Fly a JSBSim script headless and write its vehicle trace.
+    /// Fly a JSBSim script headless: trace, control ticks, motor commands, report.
     Fly(cmd::fly::FlyArgs),
+    /// Run the cueing and the report on a recorded trace (CSV).
+    Cue(cmd::cue::CueArgs),
+    /// Print or check a cabinet configuration.
+    Config(cmd::config::ConfigArgs),
     /// Optimise the platform geometry (spread angle and more) with the GA.
     Design(cmd::design::DesignArgs),
     /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
@@ -36,7 +40,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     bridge::logging::init(&cli.log_level);
     let result = match cli.command {
-        Command::Fly(args) => cmd::fly::run(args),
+        Command::Fly(args) => cmd::fly::run_fly(args),
+        Command::Cue(args) => cmd::cue::run_cue(args),
+        Command::Config(args) => cmd::config::run_config(args),
         Command::Design(args) => cmd::design::run_design(args),
         Command::Workspace(args) => cmd::design::run_workspace(args),
     };

@@ -212,7 +212,7 @@ pub struct PipelineResult {
     pub script: ScriptInfo,
     /// Every tick record, ordered by tick then algorithm.
     pub ticks: Vec<TickRecord>,
-    /// JSBSim samples fed (the initial conditions and every step).
+    /// JSBSim samples fed (one per step).
     pub samples: u64,
     /// Simulated time at the end, s.
     pub sim_time_s: f64,
@@ -255,7 +255,14 @@ pub fn run(
     let mut ticks_w = TicksCsvWriter::new(create(&ticks_csv)?).map_err(io(&ticks_csv))?;
 
     let started = Instant::now();
-    let first = fdm.sample()?;
+    // The run starts with the first step, not the initial conditions: the
+    // script's t = 0 events (a trim, the first control settings) act in that
+    // step, and the cueing starts in steady state from its first sample.
+    let first = fdm
+        .step()?
+        .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
+            "the script ended before its first step".into(),
+        ))))?;
     let (sample_tx, sample_rx) = bounded::<VehicleSample>(4096);
     let (trace_tx, trace_rx) = bounded::<VehicleSample>(4096);
     let (tick_tx, tick_rx) = bounded::<TickRecord>(8192);
@@ -371,6 +378,56 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
         }
     }
     Ok(())
+}
+
+/// Runs the cueing on a recorded trace (what `bridge cue` does): the same
+/// resampling and controllers as a flight, on one thread, writing
+/// `ticks.csv` into `out_dir`. `script` names the segments.
+pub fn run_trace(
+    samples: &[VehicleSample],
+    script: ScriptInfo,
+    cabinet: &CabinetConfig,
+    algorithms: &[Algorithm],
+    out_dir: &std::path::Path,
+) -> Result<PipelineResult, PipelineError> {
+    let started = Instant::now();
+    let mut cueing = CueingRun::new(cabinet, algorithms)?;
+    std::fs::create_dir_all(out_dir).map_err(|source| PipelineError::Io {
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let ticks_csv = out_dir.join("ticks.csv");
+    let io = |source| PipelineError::Io {
+        path: ticks_csv.clone(),
+        source,
+    };
+    let file = File::create(&ticks_csv).map_err(io)?;
+    let mut w = TicksCsvWriter::new(BufWriter::with_capacity(1 << 16, file)).map_err(io)?;
+    let mut ticks = Vec::new();
+    let mut err = None;
+    for s in samples {
+        cueing.push(s, |r| {
+            if err.is_none() {
+                if let Err(e) = w.write(&r) {
+                    err = Some(e);
+                }
+            }
+            ticks.push(r);
+        });
+    }
+    if let Some(e) = err {
+        return Err(io(e));
+    }
+    w.finish().map_err(io)?;
+    Ok(PipelineResult {
+        script,
+        ticks,
+        samples: samples.len() as u64,
+        sim_time_s: samples.last().map_or(0.0, |s| s.t_s),
+        wall_s: started.elapsed().as_secs_f64(),
+        vehicle_csv: PathBuf::new(),
+        ticks_csv,
+    })
 }
 
 #[cfg(test)]

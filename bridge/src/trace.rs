@@ -18,7 +18,8 @@
 //! back gives the very same `f64`s.
 
 use crate::fdm::VehicleSample;
-use std::io::{self, Write};
+use std::io::{self, BufRead, Write};
+use std::path::{Path, PathBuf};
 
 /// The header line of `vehicle.csv` (without the newline).
 pub const VEHICLE_CSV_HEADER: &str = "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps,\
@@ -93,6 +94,172 @@ impl<W: Write> VehicleCsvWriter<W> {
     }
 }
 
+/// Errors reading a trace; every one names the file and, for a row, its
+/// line number (1-based, the header is line 1).
+#[derive(Debug, thiserror::Error)]
+pub enum TraceError {
+    /// The file cannot be read.
+    #[error("cannot read trace {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: io::Error,
+    },
+    /// The header lacks a required column.
+    #[error("trace {path}: the header has no `{column}` column (required: {required})")]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The missing column.
+        column: &'static str,
+        /// All required columns.
+        required: String,
+    },
+    /// A row is malformed.
+    #[error("trace {path}, line {line}: {message}")]
+    BadRow {
+        /// The file.
+        path: PathBuf,
+        /// The line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The trace has no rows.
+    #[error("trace {path} has no data rows")]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// The columns a trace must have for `bridge cue`.
+pub const REQUIRED_COLUMNS: [&str; 7] = [
+    "t_s", "fx_mps2", "fy_mps2", "fz_mps2", "p_radps", "q_radps", "r_radps",
+];
+
+/// Reads a vehicle trace (the `vehicle.csv` format; only
+/// [`REQUIRED_COLUMNS`] are required, the others default to 0).
+///
+/// Time must increase strictly from row to row and every number must be
+/// finite: a NaN, a time going backwards or a missing value is an error that
+/// names the line.
+pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
+    let file = std::fs::File::open(path).map_err(|source| TraceError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut lines = io::BufReader::new(file).lines();
+    let header = match lines.next() {
+        Some(h) => h.map_err(|source| TraceError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?,
+        None => {
+            return Err(TraceError::Empty {
+                path: path.to_path_buf(),
+            })
+        }
+    };
+    let names: Vec<&str> = header.trim().split(',').map(str::trim).collect();
+    let col = |n: &str| names.iter().position(|c| *c == n);
+    let mut req = [0usize; 7];
+    for (slot, name) in req.iter_mut().zip(REQUIRED_COLUMNS) {
+        *slot = col(name).ok_or_else(|| TraceError::MissingColumn {
+            path: path.to_path_buf(),
+            column: name,
+            required: REQUIRED_COLUMNS.join(", "),
+        })?;
+    }
+    let opt = [
+        "pdot_radps2",
+        "qdot_radps2",
+        "rdot_radps2",
+        "phi_rad",
+        "theta_rad",
+        "psi_rad",
+        "vc_mps",
+        "h_agl_m",
+        "wow",
+        "segment",
+    ]
+    .map(|n| col(n));
+    let mut out = Vec::new();
+    let mut last_t = f64::NEG_INFINITY;
+    for (i, line) in lines.enumerate() {
+        let line_no = i + 2;
+        let line = line.map_err(|source| TraceError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let bad = |message: String| TraceError::BadRow {
+            path: path.to_path_buf(),
+            line: line_no,
+            message,
+        };
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(bad(format!(
+                "{} fields, the header has {}",
+                fields.len(),
+                names.len()
+            )));
+        }
+        let num = |j: usize| -> Result<f64, TraceError> {
+            let v: f64 = fields[j].parse().map_err(|_| {
+                bad(format!(
+                    "column `{}`: {:?} is not a number",
+                    names[j], fields[j]
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(bad(format!(
+                    "column `{}` is not finite ({})",
+                    names[j], fields[j]
+                )));
+            }
+            Ok(v)
+        };
+        let get = |k: usize| opt[k].map(num).transpose().map(|v| v.unwrap_or(0.0));
+        let t = num(req[0])?;
+        if t <= last_t {
+            return Err(bad(format!(
+                "time goes backwards or repeats: {t} s after {last_t} s"
+            )));
+        }
+        last_t = t;
+        out.push(VehicleSample {
+            t_s: t,
+            specific_force_body: [num(req[1])?, num(req[2])?, num(req[3])?],
+            body_rates: [num(req[4])?, num(req[5])?, num(req[6])?],
+            body_accel: [get(0)?, get(1)?, get(2)?],
+            euler: [get(3)?, get(4)?, get(5)?],
+            vc_mps: get(6)?,
+            h_agl_m: get(7)?,
+            weight_on_wheels: get(8)? != 0.0,
+            segment: {
+                let s = get(9)?;
+                if s < 0.0 || s.fract() != 0.0 {
+                    return Err(bad(format!(
+                        "column `segment` must be a whole number >= 0, got {s}"
+                    )));
+                }
+                s as u32
+            },
+        });
+    }
+    if out.is_empty() {
+        return Err(TraceError::Empty {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,5 +280,46 @@ mod tests {
         assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
         assert!(lines[1].starts_with("0.5,0.1,-0.2,-9.81,"), "{}", lines[1]);
         assert!(lines[1].ends_with(",1,0"));
+    }
+
+    fn write_tmp(text: &str) -> (tempfile::TempDir, PathBuf) {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("trace.csv");
+        std::fs::write(&p, text).unwrap();
+        (d, p)
+    }
+
+    #[test]
+    fn round_trips_exactly() {
+        let s = VehicleSample {
+            t_s: 0.1 + 0.2,
+            specific_force_body: [1.0 / 3.0, -2.5e-7, -9.80665],
+            body_rates: [0.1, -0.2, 0.3],
+            segment: 4,
+            weight_on_wheels: true,
+            ..Default::default()
+        };
+        let mut w = VehicleCsvWriter::new(Vec::new()).unwrap();
+        w.write(&s).unwrap();
+        let (_d, p) = write_tmp(std::str::from_utf8(&w.finish().unwrap()).unwrap());
+        let back = read_vehicle_csv(&p).unwrap();
+        assert_eq!(back, vec![s]);
+    }
+
+    #[test]
+    fn bad_rows_name_the_line() {
+        let head = "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps\n";
+        let (_d, p) = write_tmp(&format!("{head}0,0,0,-9.8,0,0,0\n0.01,NaN,0,-9.8,0,0,0\n"));
+        let e = read_vehicle_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("fx_mps2"), "{e}");
+        let (_d, p) = write_tmp(&format!("{head}0.02,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n"));
+        let e = read_vehicle_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("backwards"), "{e}");
+        let (_d, p) = write_tmp(&format!("{head}0,0,0\n"));
+        let e = read_vehicle_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
+        let (_d, p) = write_tmp("t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps\n0,0,0,0,0,0\n");
+        let e = read_vehicle_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("r_radps"), "{e}");
     }
 }

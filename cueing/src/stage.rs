@@ -7,8 +7,10 @@
 //!    within its bounds; `input_rejected` is set.
 //! 2. CLWF ([`Clwf`]): onset `â_hp`, tilt, rate channel `θ_att`, command `b`.
 //! 3. Yaw: YWF ([`ywf_target`]) then ROMA on `[yaw_interval]`, then AWF 3.55/3.56.
-//! 4. Pitch: ROMA on `pitch_interval(yaw_(k+1), roll_k)` (the new yaw, the
-//!    **previous** roll), then AWF 3.58.
+//! 4. Pitch: ROMA on the pitch interval at the new yaw that holds for every
+//!    roll the roll axis can reach this step (the intersection of
+//!    `pitch_interval(yaw_(k+1), r)` at both ends of roll's reach), then
+//!    AWF 3.58.
 //! 5. Roll: ROMA on `roll_interval(yaw_(k+1), pitch_(k+1))` (the **chosen**
 //!    pitch), then AWF 3.57. Roll is decided last, against the final pitch, so
 //!    the commanded pose lies in the set the [`Workspace`] describes whenever
@@ -243,9 +245,25 @@ impl Cueing {
             awf_active: awf_z,
         };
 
-        // Pitch (interval at the new yaw and the previous roll), then roll
-        // (interval at the new yaw and the chosen pitch).
-        let pitch_iv = ws.pitch_interval(yaw, self.cur[2]);
+        // Pitch, then roll (interval at the new yaw and the chosen pitch).
+        // Pitch's interval holds for every roll the roll axis can reach this
+        // step (its coasting position ± a·T²): at a corner of the workspace
+        // a pitch valid only for the previous roll could leave roll no
+        // reachable value, and the pose would fall outside.
+        let pitch_iv = {
+            let (r, r_prev) = (self.cur[2], self.prev[2]);
+            let coast = 2.0 * r - r_prev;
+            let reach = p.limits.pitch_roll_accel_rad_s2 * t * t;
+            let (lo, hi) = ((coast - reach).min(r), (coast + reach).max(r));
+            let both = ws
+                .pitch_interval(yaw, lo)
+                .intersect(&ws.pitch_interval(yaw, hi));
+            if both.is_empty() {
+                ws.pitch_interval(yaw, r)
+            } else {
+                both
+            }
+        };
         let (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], pitch_iv, pr_rate[0], roma);
         let roll_iv = ws.roll_interval(yaw, pitch);
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);

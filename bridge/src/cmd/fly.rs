@@ -1,10 +1,12 @@
-//! `bridge fly`: fly a JSBSim script headless and write its trace.
+//! `bridge fly`: fly a JSBSim script headless through the whole chain and
+//! write its trace, ticks and report.
 
+use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingChoice};
 use anyhow::Context;
-use bridge::flight::{fly, FlyOptions};
+use bridge::flight::FlyOptions;
+use bridge::pipeline::{run, PipelineOptions};
+use bridge::script::ScriptInfo;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `bridge fly`.
@@ -13,16 +15,31 @@ pub struct FlyArgs {
     /// The JSBSim script to fly (e.g. scripts/c172x_takeoff_climb.xml).
     pub script: PathBuf,
 
-    /// Directory for the outputs (vehicle.csv); created if missing.
+    /// Directory for the outputs (vehicle.csv, ticks.csv, report); created
+    /// if missing.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+
+    /// Cabinet configuration (TOML; see `bridge config --print-default`).
+    /// Default: the built-in Table 1 X-360 cabinet.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+
+    /// Which cueing to run.
+    #[arg(long, value_enum, default_value = "both")]
+    pub cueing: CueingChoice,
+
+    /// Folder of aircraft motion profiles (NAME.toml). Default: aircraft/
+    /// beside the script's folder, else ./aircraft.
+    #[arg(long)]
+    pub aircraft_dir: Option<PathBuf>,
 
     /// JSBSim data root (aircraft/, engine/, systems/). Default: the data
     /// set built with jsbsim-sys, or $JSBSIM_ROOT.
     #[arg(long, env = "JSBSIM_ROOT")]
     pub jsbsim_root: Option<PathBuf>,
 
-    /// Integration step in seconds (default: the script's).
+    /// JSBSim integration step in seconds (default: the script's).
     #[arg(long)]
     pub dt: Option<f64>,
 
@@ -37,48 +54,51 @@ pub struct FlyArgs {
 }
 
 /// Runs `bridge fly`.
-pub fn run(args: FlyArgs) -> anyhow::Result<()> {
-    let mut opts = FlyOptions::new(&args.script, &args.out);
-    if let Some(root) = args.jsbsim_root {
-        opts.root = root;
+pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
+    let mut fly = FlyOptions::new(&args.script, &args.out);
+    if let Some(root) = &args.jsbsim_root {
+        fly.root = root.clone();
     }
-    opts.dt_s = args.dt;
-    opts.jsbsim_outputs = args.jsbsim_outputs;
-
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        let bar = ProgressBar::new(1000);
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} sim {msg} [{bar:40}] {percent}%")
-                .expect("static template"),
-        );
-        Some(bar)
-    } else {
-        None
+    fly.dt_s = args.dt;
+    fly.jsbsim_outputs = args.jsbsim_outputs;
+    if !args.script.is_file() {
+        anyhow::bail!("script not found: {}", args.script.display());
+    }
+    let info = ScriptInfo::read(&args.script)?;
+    let base = cabinet(args.config.as_deref())?;
+    let dir = profile_dir(args.aircraft_dir.as_deref(), Some(&args.script));
+    let (cab, profile) = with_profile(&base, &dir, &info.aircraft)?;
+    let opts = PipelineOptions {
+        fly,
+        cabinet: cab,
+        algorithms: args.cueing.algorithms(),
     };
-    let end = bridge::script::ScriptInfo::read(&args.script)
-        .map(|s| s.end_s)
-        .unwrap_or(f64::INFINITY);
-    let summary = fly(&opts, |t| {
-        if let Some(bar) = &bar {
-            bar.set_position(((t / end).clamp(0.0, 1.0) * 1000.0) as u64);
-            bar.set_message(format!("{t:7.1} s"));
-        }
-    })
-    .with_context(|| format!("flying {}", args.script.display()))?;
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
+    let bar = progress_bar(args.quiet, info.end_s);
+    let result = run(&opts, |t| advance(&bar, t))
+        .with_context(|| format!("flying {}", args.script.display()))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     println!(
-        "flew {} ({} on {}): {} steps, {:.1} s simulated in {:.2} s ({:.0}x real time), max height {:.0} m AGL",
+        "flew {} ({} on {}): {} samples, {:.1} s simulated in {:.2} s ({:.0}x real time), {} control ticks at {} ms",
         args.script.display(),
-        summary.script.name,
-        summary.script.aircraft,
-        summary.steps,
-        summary.sim_time_s,
-        summary.wall_s,
-        summary.sim_time_s / summary.wall_s.max(1e-9),
-        summary.max_h_agl_m,
+        result.script.name,
+        result.script.aircraft,
+        result.samples,
+        result.sim_time_s,
+        result.wall_s,
+        result.sim_time_s / result.wall_s.max(1e-9),
+        result.ticks.len() / opts.algorithms.len().max(1),
+        cab.cueing.period_s * 1e3,
     );
-    println!("wrote {}", summary.vehicle_csv.display());
+    if let Some(p) = profile {
+        println!("motion profile: {}", p.display());
+    }
+    super::report::finish(&result, &cab, &args.out)?;
+    println!(
+        "wrote {} and {}",
+        result.vehicle_csv.display(),
+        result.ticks_csv.display()
+    );
     Ok(())
 }

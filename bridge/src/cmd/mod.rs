@@ -1,4 +1,8 @@
 //! The subcommands of the `bridge` binary.
 
+pub mod common;
+pub mod config;
+pub mod cue;
 pub mod design;
 pub mod fly;
+pub mod report;

@@ -1,0 +1,101 @@
+//! What several subcommands share: the cabinet configuration, the aircraft
+//! motion profile, the algorithm choice and the progress bar.
+
+use anyhow::Context;
+use bridge::config::{CabinetConfig, MotionProfile};
+use clap::ValueEnum;
+use cueing::Algorithm;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Which cueing runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CueingChoice {
+    /// The real-time optimal algorithm (the full chain of Fig. 8).
+    Roma,
+    /// The classical washout alone, limited to the workspace.
+    Clwf,
+    /// Both side by side on the same flight.
+    Both,
+}
+
+impl CueingChoice {
+    /// The algorithms to run, in report order.
+    pub fn algorithms(self) -> Vec<Algorithm> {
+        match self {
+            Self::Roma => vec![Algorithm::Roma],
+            Self::Clwf => vec![Algorithm::Clwf],
+            Self::Both => vec![Algorithm::Roma, Algorithm::Clwf],
+        }
+    }
+}
+
+/// The cabinet from `--config`, or the built-in default.
+pub fn cabinet(config: Option<&Path>) -> anyhow::Result<CabinetConfig> {
+    match config {
+        Some(p) => CabinetConfig::from_file(p).context("refusing the cabinet configuration"),
+        None => Ok(CabinetConfig::default()),
+    }
+}
+
+/// Where motion profiles live: `--aircraft-dir`, else `aircraft/` beside
+/// the script's folder, else `./aircraft`.
+pub fn profile_dir(explicit: Option<&Path>, script: Option<&Path>) -> PathBuf {
+    if let Some(d) = explicit {
+        return d.to_path_buf();
+    }
+    if let Some(dir) = script.and_then(|s| s.parent()).and_then(|d| d.parent()) {
+        let cand = dir.join("aircraft");
+        if cand.is_dir() {
+            return cand;
+        }
+    }
+    PathBuf::from("aircraft")
+}
+
+/// Applies the aircraft's motion profile, if it has one; returns the
+/// cabinet to fly and where its profile came from.
+pub fn with_profile(
+    cabinet: &CabinetConfig,
+    dir: &Path,
+    aircraft: &str,
+) -> anyhow::Result<(CabinetConfig, Option<PathBuf>)> {
+    match MotionProfile::find(dir, aircraft)? {
+        Some((profile, path)) => {
+            let c = profile
+                .apply(cabinet, &path)
+                .with_context(|| format!("applying motion profile {}", path.display()))?;
+            Ok((c, Some(path)))
+        }
+        None => {
+            tracing::warn!(
+                "no motion profile for aircraft {aircraft:?} in {}: using the cabinet's cueing defaults",
+                dir.display()
+            );
+            Ok((*cabinet, None))
+        }
+    }
+}
+
+/// A progress bar over `0..=end` seconds of sim time, shown only on a
+/// terminal and when not `quiet`.
+pub fn progress_bar(quiet: bool, end_s: f64) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() || !end_s.is_finite() {
+        return None;
+    }
+    let bar = ProgressBar::new((end_s * 10.0).max(1.0) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% ({eta} left)")
+            .expect("static template"),
+    );
+    Some(bar)
+}
+
+/// Moves a bar to sim time `t_s`.
+pub fn advance(bar: &Option<ProgressBar>, t_s: f64) {
+    if let Some(b) = bar {
+        b.set_position((t_s * 10.0) as u64);
+        b.set_message(format!("sim {t_s:7.1} s"));
+    }
+}

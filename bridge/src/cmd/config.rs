@@ -1,0 +1,32 @@
+//! `bridge config`: show or check a cabinet configuration.
+
+use bridge::config::CabinetConfig;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `bridge config`.
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// Print the built-in default configuration as TOML.
+    #[arg(long, conflicts_with = "check")]
+    pub print_default: bool,
+
+    /// Check a configuration file and print it with every default filled in.
+    #[arg(long)]
+    pub check: Option<PathBuf>,
+}
+
+/// Runs `bridge config`.
+pub fn run_config(args: ConfigArgs) -> anyhow::Result<()> {
+    if let Some(path) = args.check {
+        let c = CabinetConfig::from_file(&path)?;
+        print!("{}", toml::to_string_pretty(&c)?);
+        eprintln!("{}: valid", path.display());
+        return Ok(());
+    }
+    if args.print_default {
+        print!("{}", CabinetConfig::default_toml());
+        return Ok(());
+    }
+    anyhow::bail!("say what to do: --print-default or --check FILE")
+}

@@ -1,0 +1,100 @@
+//! `bridge cue`: the cueing and report of `bridge fly` on a recorded trace.
+
+use super::common::{cabinet, profile_dir, with_profile, CueingChoice};
+use anyhow::Context;
+use bridge::pipeline::run_trace;
+use bridge::script::ScriptInfo;
+use bridge::trace::read_vehicle_csv;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `bridge cue`.
+#[derive(Debug, Args)]
+pub struct CueArgs {
+    /// The recorded trace: CSV with the columns t_s, fx_mps2, fy_mps2,
+    /// fz_mps2 (specific force at the head, aircraft body axes x fwd, y right,
+    /// z down, m/s²), p_radps, q_radps, r_radps (body rates, rad/s), and
+    /// optionally segment (whole numbers). `bridge fly` writes this format as
+    /// vehicle.csv.
+    #[arg(long)]
+    pub input: PathBuf,
+
+    /// Directory for ticks.csv and the report; created if missing.
+    #[arg(long)]
+    pub out: PathBuf,
+
+    /// Cabinet configuration (TOML). Default: the built-in cabinet.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+
+    /// Which cueing to run.
+    #[arg(long, value_enum, default_value = "both")]
+    pub cueing: CueingChoice,
+
+    /// The aircraft whose motion profile applies (aircraft/NAME.toml).
+    /// Default: the script's aircraft if --script is given, else none.
+    #[arg(long)]
+    pub aircraft: Option<String>,
+
+    /// The JSBSim script the trace came from, to name its segments.
+    #[arg(long)]
+    pub script: Option<PathBuf>,
+
+    /// Folder of aircraft motion profiles. Default: aircraft/ beside the
+    /// script's folder, else ./aircraft.
+    #[arg(long)]
+    pub aircraft_dir: Option<PathBuf>,
+}
+
+/// Runs `bridge cue`.
+pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
+    let samples = read_vehicle_csv(&args.input)?;
+    let mut info = match &args.script {
+        Some(s) => ScriptInfo::read(s)?,
+        None => ScriptInfo {
+            name: args.input.display().to_string(),
+            aircraft: String::new(),
+            initialize: String::new(),
+            start_s: samples[0].t_s,
+            end_s: samples.last().map_or(0.0, |s| s.t_s),
+            dt_s: None,
+            events: Vec::new(),
+            segments: Vec::new(),
+        },
+    };
+    let max_seg = samples.iter().map(|s| s.segment).max().unwrap_or(0) as usize;
+    while info.segments.len() <= max_seg {
+        let k = info.segments.len();
+        info.segments.push(if k == 0 {
+            "(start)".into()
+        } else {
+            format!("segment {k}")
+        });
+    }
+    let base = cabinet(args.config.as_deref())?;
+    let aircraft = args
+        .aircraft
+        .clone()
+        .unwrap_or_else(|| info.aircraft.clone());
+    let cab = if aircraft.is_empty() {
+        base
+    } else {
+        let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
+        with_profile(&base, &dir, &aircraft)?.0
+    };
+    if !aircraft.is_empty() {
+        info.aircraft = aircraft;
+    }
+    let result = run_trace(&samples, info, &cab, &args.cueing.algorithms(), &args.out)
+        .with_context(|| format!("cueing {}", args.input.display()))?;
+    println!(
+        "cued {}: {} samples, {} control ticks at {} ms",
+        args.input.display(),
+        result.samples,
+        result.ticks.len() / args.cueing.algorithms().len(),
+        cab.cueing.period_s * 1e3
+    );
+    super::report::finish(&result, &cab, &args.out)?;
+    println!("wrote {}", result.ticks_csv.display());
+    Ok(())
+}
