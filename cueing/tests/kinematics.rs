@@ -470,7 +470,7 @@ fn reachable_reference(seat: &X360, pose: &EulerPose) -> bool {
 
 /// Every reachable piece along one cockpit axis within ±`SEARCH_LIMIT`, by
 /// a dense scan and bisection of each change (ends exact to ~1e-15 rad).
-fn reference_pieces(inside: impl Fn(f64) -> bool) -> Vec<(f64, f64)> {
+fn reference_pieces(inside: &impl Fn(f64) -> bool) -> Vec<(f64, f64)> {
     use cueing::kinematics::workspace::SEARCH_LIMIT;
     const N: usize = 4000;
     let at = |k: usize| -SEARCH_LIMIT + 2.0 * SEARCH_LIMIT * k as f64 / N as f64;
@@ -517,13 +517,27 @@ fn reference_pieces(inside: impl Fn(f64) -> bool) -> Vec<(f64, f64)> {
 /// reachable, otherwise one of the reference pieces; empty when none.
 fn check_against_reference(
     got: cueing::bounds::Interval,
-    pieces: &[(f64, f64)],
-    zero_inside: bool,
+    inside: impl Fn(f64) -> bool,
 ) -> Result<(), String> {
     const TOL: f64 = 1e-9;
     const SLIVER: f64 = 0.05;
+    let pieces = reference_pieces(&inside);
+    let zero_inside = inside(0.0);
+    // A piece narrower than the scan spacing that the scan stepped over:
+    // accept it when its ends check out against the reference directly.
+    let is_missed_sliver = |i: cueing::bounds::Interval| {
+        let w = i.hi - i.lo;
+        w >= 0.0
+            && w < 2e-3
+            && inside(0.5 * (i.lo + i.hi))
+            && inside(i.lo + TOL)
+            && inside(i.hi - TOL)
+            && !inside(i.lo - TOL)
+            && !inside(i.hi + TOL)
+            && !pieces.iter().any(|&(lo, hi)| lo <= i.hi && i.lo <= hi)
+    };
     if pieces.is_empty() {
-        return if got.is_empty() {
+        return if got.is_empty() || is_missed_sliver(got) {
             Ok(())
         } else {
             Err(format!("{got:?} but nothing is reachable"))
@@ -540,7 +554,7 @@ fn check_against_reference(
         } else {
             Err(format!("{got:?} vs reference piece {piece:?}"))
         }
-    } else if pieces.iter().any(|p| matches(&p)) {
+    } else if pieces.iter().any(|p| matches(&p)) || is_missed_sliver(got) {
         Ok(())
     } else if got.is_empty() && pieces.iter().all(|&(lo, hi)| hi - lo < SLIVER) {
         // Known limitation (unchanged by the fast path): with 0 out of reach
@@ -566,12 +580,32 @@ proptest! {
         let seat = x360_at(phi);
         let pitch_inside = |b: f64| reachable_reference(&seat, &EulerPose::new(yaw, b, other));
         let got = seat.pitch_interval(yaw, other);
-        let r = check_against_reference(got, &reference_pieces(pitch_inside), pitch_inside(0.0));
+        let r = check_against_reference(got, pitch_inside);
         prop_assert!(r.is_ok(), "pitch_interval({yaw}, {other}) at φ {phi}: {}", r.unwrap_err());
         let roll_inside = |g: f64| reachable_reference(&seat, &EulerPose::new(yaw, other, g));
         let got = seat.roll_interval(yaw, other);
-        let r = check_against_reference(got, &reference_pieces(roll_inside), roll_inside(0.0));
+        let r = check_against_reference(got, roll_inside);
         prop_assert!(r.is_ok(), "roll_interval({yaw}, {other}) at φ {phi}: {}", r.unwrap_err());
+    }
+}
+
+#[test]
+fn missed_slivers_are_checked_directly() {
+    // Pieces narrower than the reference scan spacing, found by the start
+    // search with 0 out of reach (regressions of the property test above).
+    for (phi, yaw, pitch) in [
+        (39.318616401855586, -3.6020158960672473, 0.16249700561362607),
+        (27.455156162836012, -4.81229998482963, 0.2884886570256725),
+    ] {
+        let seat = x360_at(phi);
+        let roll_inside = |g: f64| reachable_reference(&seat, &EulerPose::new(yaw, pitch, g));
+        let got = seat.roll_interval(yaw, pitch);
+        let r = check_against_reference(got, roll_inside);
+        assert!(
+            r.is_ok(),
+            "roll_interval({yaw}, {pitch}) at φ {phi}: {}",
+            r.unwrap_err()
+        );
     }
 }
 
@@ -587,11 +621,7 @@ fn intervals_match_the_reference_on_a_grid() {
                 let pitch_inside =
                     |b: f64| reachable_reference(&seat, &EulerPose::new(yaw, b, other));
                 let got = seat.pitch_interval(yaw, other);
-                let r = check_against_reference(
-                    got,
-                    &reference_pieces(pitch_inside),
-                    pitch_inside(0.0),
-                );
+                let r = check_against_reference(got, pitch_inside);
                 assert!(
                     r.is_ok(),
                     "pitch_interval({yaw}, {other}) at φ {phi}: {}",
@@ -600,8 +630,7 @@ fn intervals_match_the_reference_on_a_grid() {
                 let roll_inside =
                     |g: f64| reachable_reference(&seat, &EulerPose::new(yaw, other, g));
                 let got = seat.roll_interval(yaw, other);
-                let r =
-                    check_against_reference(got, &reference_pieces(roll_inside), roll_inside(0.0));
+                let r = check_against_reference(got, roll_inside);
                 assert!(
                     r.is_ok(),
                     "roll_interval({yaw}, {other}) at φ {phi}: {}",
