@@ -131,6 +131,8 @@ pub(crate) trait Scalar:
 {
     fn value(self) -> f64;
     fn sqrt(self) -> Self;
+    /// `1/sqrt(self)`.
+    fn rsqrt(self) -> Self;
 }
 
 impl Scalar for f64 {
@@ -141,6 +143,10 @@ impl Scalar for f64 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn rsqrt(self) -> Self {
+        1.0 / f64::sqrt(self)
     }
 }
 
@@ -217,6 +223,168 @@ impl Scalar for Dual {
         let s = self.v.sqrt();
         Dual::new(s, if s > 0.0 { self.d / (2.0 * s) } else { 0.0 })
     }
+    #[inline(always)]
+    fn rsqrt(self) -> Self {
+        let y = 1.0 / self.v.sqrt();
+        Dual::new(y, -0.5 * self.d * y * y * y)
+    }
+}
+
+/// Truncated Taylor series `Σ c_k·t^k`, k < N, of a quantity along one
+/// angle (`c_k` = k-th derivative / k!): the slider positions and their first
+/// N − 1 derivatives in one pass, for the workspace's edge predictions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Jet<const N: usize>(pub [f64; N]);
+
+impl<const N: usize> Jet<N> {
+    /// `(sin t, cos t)` about t = 0.
+    #[inline(always)]
+    pub fn sin_cos_at_zero() -> (Self, Self) {
+        let (mut s, mut c) = ([0.0; N], [0.0; N]);
+        let mut f = 1.0;
+        for k in 0..N {
+            if k > 0 {
+                f /= k as f64;
+            }
+            match k % 4 {
+                0 => c[k] = f,
+                1 => s[k] = f,
+                2 => c[k] = -f,
+                _ => s[k] = -f,
+            }
+        }
+        (Jet(s), Jet(c))
+    }
+    /// The reciprocal `1/self`.
+    #[inline(always)]
+    fn recip(self) -> Self {
+        let a = self.0;
+        let mut q = [0.0; N];
+        let inv = 1.0 / a[0];
+        q[0] = inv;
+        for k in 1..N {
+            let mut acc = 0.0;
+            for j in 1..=k {
+                acc += a[j] * q[k - j];
+            }
+            q[k] = -acc * inv;
+        }
+        Jet(q)
+    }
+}
+
+impl<const N: usize> Add for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        let mut c = self.0;
+        for (x, y) in c.iter_mut().zip(o.0) {
+            *x += y;
+        }
+        Jet(c)
+    }
+}
+impl<const N: usize> Sub for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        let mut c = self.0;
+        for (x, y) in c.iter_mut().zip(o.0) {
+            *x -= y;
+        }
+        Jet(c)
+    }
+}
+impl<const N: usize> Mul for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let (a, b) = (self.0, o.0);
+        let mut c = [0.0; N];
+        for k in 0..N {
+            let mut acc = 0.0;
+            for j in 0..=k {
+                acc += a[j] * b[k - j];
+            }
+            c[k] = acc;
+        }
+        Jet(c)
+    }
+}
+impl<const N: usize> Div for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    #[allow(clippy::suspicious_arithmetic_impl)] // a/b = a·(1/b) on series
+    fn div(self, o: Self) -> Self {
+        self * o.recip()
+    }
+}
+impl<const N: usize> Neg for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self * -1.0
+    }
+}
+impl<const N: usize> Mul<f64> for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, k: f64) -> Self {
+        let mut c = self.0;
+        for x in &mut c {
+            *x *= k;
+        }
+        Jet(c)
+    }
+}
+impl<const N: usize> Add<f64> for Jet<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, k: f64) -> Self {
+        let mut c = self.0;
+        c[0] += k;
+        Jet(c)
+    }
+}
+impl<const N: usize> Scalar for Jet<N> {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self.0[0]
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let a = self.0;
+        let mut r = [0.0; N];
+        r[0] = a[0].sqrt();
+        if !(r[0] > 0.0) {
+            return Jet(r);
+        }
+        let inv = 0.5 / r[0];
+        for k in 1..N {
+            let mut acc = a[k];
+            for j in 1..k {
+                acc -= r[j] * r[k - j];
+            }
+            r[k] = acc * inv;
+        }
+        Jet(r)
+    }
+    #[inline(always)]
+    fn rsqrt(self) -> Self {
+        // y = a^α with α = −1/2: k·a0·y_k = Σ_{j=1..k} (α·j − (k − j))·a_j·y_{k−j}.
+        let a = self.0;
+        let mut y = [0.0; N];
+        y[0] = 1.0 / a[0].sqrt();
+        let inv = 1.0 / a[0];
+        for k in 1..N {
+            let mut acc = 0.0;
+            for j in 1..=k {
+                acc += (-0.5 * j as f64 - (k - j) as f64) * a[j] * y[k - j];
+            }
+            y[k] = acc * inv / k as f64;
+        }
+        Jet(y)
+    }
 }
 
 #[cfg(test)]
@@ -233,6 +401,29 @@ mod tests {
                 assert!((k - k.round()).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn jet_series_of_sqrt_quotient() {
+        // f(t) = sqrt(1 + t) / (2 − sin t) about 0, against the function's
+        // value at small t: the truncation error is O(t⁵).
+        let (s, _) = Jet::<5>::sin_cos_at_zero();
+        let t = Jet::<5>([0.0, 1.0, 0.0, 0.0, 0.0]);
+        let f = (t + 1.0).sqrt() / (-s + 2.0);
+        let exact = |t: f64| (1.0 + t).sqrt() / (2.0 - t.sin());
+        for h in [1e-2, -2e-2, 3e-2] {
+            let series: f64 = f.0.iter().rev().fold(0.0, |acc, &c| acc * h + c);
+            let tol = 0.1 * h.abs().powi(5);
+            assert!(
+                (series - exact(h)).abs() < tol,
+                "{h}: {series} vs {}",
+                exact(h)
+            );
+        }
+        let g = (t + 1.0).rsqrt() * (t + 1.0).sqrt();
+        assert!((g.0[0] - 1.0).abs() < 1e-15 && g.0[1..].iter().all(|c| c.abs() < 1e-15));
+        let d = Dual::new(2.0, 1.0).rsqrt();
+        assert!((d.d + 0.5 * 2f64.powf(-1.5)).abs() < 1e-15);
     }
 
     #[test]

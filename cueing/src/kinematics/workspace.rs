@@ -25,7 +25,7 @@
 use super::geometry::sigma;
 use super::x2::{base_dirs, positions_from_dirs, BaseAngles, X2};
 use super::x360::{cockpit_dirs, X360};
-use super::Dual;
+use super::{Dual, Jet, Scalar};
 use crate::bounds::{Interval, Workspace};
 use crate::frames::EulerPose;
 
@@ -197,6 +197,116 @@ struct Probe {
     dg: f64,
 }
 
+/// Number of Taylor coefficients of the slider positions taken at the axis
+/// origin (the series is exact to O(x⁶)).
+const SERIES: usize = 6;
+
+/// A corrected edge step at least this large (rad) is not trusted: the
+/// neglected terms of its cubic model are O(step²·1e-3) rad.
+const ACCEPT_STEP: f64 = 2e-5;
+
+/// Exact probes per edge before the series path gives up.
+const MAX_SERIES_PROBES: usize = 3;
+
+/// A correction larger than this (rad) means the series was no guide.
+const MAX_SERIES_STEP: f64 = 0.02;
+
+/// Series about the axis origin (coefficients of x^k) of the direction
+/// terms `d_i`, `z_i` of both sliders, with the slider positions there.
+struct AxisSeries {
+    d: [[f64; SERIES]; 2],
+    z: [[f64; SERIES]; 2],
+    p: [f64; 2],
+}
+
+impl AxisSeries {
+    /// The [`Probe`] at the axis origin: `p_i' = u·(p_i·d_i' − h·z_i') /
+    /// (p_i − u·d_i)` from the closure.
+    fn probe(&self, g: &super::Geometry) -> Probe {
+        let (h, u) = (g.pivot_height(), g.plate_radius());
+        let (lo, hi) = (g.p_min(), g.p_max());
+        let p = self.p;
+        let mut dp = [0.0; 2];
+        let mut gv = f64::NEG_INFINITY;
+        let mut dg = 0.0;
+        for i in 0..2 {
+            let root = p[i] - u * self.d[i][0];
+            dp[i] = if root > 0.0 {
+                u * (p[i] * self.d[i][1] - h * self.z[i][1]) / root
+            } else {
+                0.0
+            };
+            if p[i] - hi > gv {
+                gv = p[i] - hi;
+                dg = dp[i];
+            }
+            if lo - p[i] > gv {
+                gv = lo - p[i];
+                dg = -dp[i];
+            }
+        }
+        Probe {
+            x: 0.0,
+            p,
+            dp,
+            g: gv,
+            dg,
+        }
+    }
+}
+
+/// `Σ c_k·x^k` and its derivative.
+#[inline(always)]
+fn horner(c: &[f64; SERIES], x: f64) -> (f64, f64) {
+    let mut v = c[SERIES - 1];
+    let mut d = 0.0;
+    for k in (0..SERIES - 1).rev() {
+        d = d * x + v;
+        v = v * x + c[k];
+    }
+    (v, d)
+}
+
+/// The plate normal `n = R(α, β, γ)·e_z` along cockpit pitch (`along_roll
+/// == false`: `(sx, cx)` are sin and cos of β, `fixed` of γ) or roll.
+#[inline(always)]
+fn axis_normal<T: Scalar>(
+    sa: f64,
+    ca: f64,
+    sx: T,
+    cx: T,
+    fixed: (f64, f64),
+    along_roll: bool,
+) -> (T, T, T) {
+    let (sf, cf) = fixed;
+    if along_roll {
+        // n = (ca·sβ·cγ + sa·sγ, sa·sβ·cγ − ca·sγ, cβ·cγ)
+        (cx * (ca * sf) + sx * sa, cx * (sa * sf) - sx * ca, cx * cf)
+    } else {
+        (
+            sx * (ca * cf) + sa * sf,
+            sx * (sa * cf) + -(ca * sf),
+            cx * cf,
+        )
+    }
+}
+
+/// Direction terms `(d_i, z_i)` of both plate joints from the plate normal
+/// (as [`cockpit_dirs`], with `k = cos γ′ = sqrt(1 − n_y²)` and one
+/// reciprocal square root).
+#[inline(always)]
+fn dirs_from_normal<T: Scalar>(g: &super::Geometry, nx: T, ny: T, nz: T) -> ([T; 2], [T; 2]) {
+    let (c, s) = (g.cphi, g.sphi);
+    let k2 = -(ny * ny) + 1.0;
+    let ik = k2.rsqrt();
+    let k = k2 * ik;
+    let (ux, uz) = (nx * ik, nz * ik);
+    let (a, b) = (ux * ny * (c * s), uz * ny * s);
+    let base = uz * (c * c) + k * (s * s);
+    let zc = -(ux * c);
+    ([base - a, base + a], [zc - b, zc + b])
+}
+
 impl X360 {
     /// Slider positions and derivatives along cockpit pitch (`along_roll ==
     /// false`) or roll at the cockpit angles `(yaw, pitch, roll)`.
@@ -245,6 +355,203 @@ impl X360 {
         })
     }
 
+    /// The series of the plate-joint direction terms along the axis about 0
+    /// (no trigonometric calls: the series of sin and cos are known), if 0 is
+    /// reachable (inside the tilt limit and the stroke).
+    #[inline(always)]
+    fn series_at_zero(
+        &self,
+        sa: f64,
+        ca: f64,
+        fixed: (f64, f64),
+        along_roll: bool,
+    ) -> Option<AxisSeries> {
+        let g = self.geometry();
+        if !(fixed.1 > self.x2().cos_tilt_limit()) {
+            return None;
+        }
+        let (sx, cx) = Jet::<SERIES>::sin_cos_at_zero();
+        let (nx, ny, nz) = axis_normal(sa, ca, sx, cx, fixed, along_roll);
+        let (d, z) = dirs_from_normal(g, nx, ny, nz);
+        let p = positions_from_dirs(g, [d[0].0[0], d[1].0[0]], [z[0].0[0], z[1].0[0]]).ok()?;
+        let (lo, hi) = (g.p_min(), g.p_max());
+        if !p.iter().all(|&q| q >= lo && q <= hi) {
+            return None;
+        }
+        Some(AxisSeries {
+            d: [d[0].0, d[1].0],
+            z: [z[0].0, z[1].0],
+            p,
+        })
+    }
+
+    /// Direction terms `(d_i, z_i)` and their derivatives at `x` along the
+    /// axis, and `n_z`; `None` beyond the tilt limit.
+    #[inline(always)]
+    fn dirs_probe(
+        &self,
+        sa: f64,
+        ca: f64,
+        x: f64,
+        fixed: (f64, f64),
+        along_roll: bool,
+    ) -> Option<([Dual; 2], [Dual; 2], f64)> {
+        let (sx, cx) = Dual::sin_cos_of(x, 1.0);
+        let (nx, ny, nz) = axis_normal(sa, ca, sx, cx, fixed, along_roll);
+        if !(nz.v > self.x2().cos_tilt_limit()) {
+            return None;
+        }
+        let (d, z) = dirs_from_normal(self.geometry(), nx, ny, nz);
+        Some((d, z, nz.v))
+    }
+
+    /// Both ends `[lo, hi]` of the piece around the reachable origin, from
+    /// the series there; an end is `None` where the caller must fall back to
+    /// [`X360::edge`].
+    ///
+    /// Slider `i` sits at the stroke end `E` exactly where the closure
+    /// residual `R_E = h·z_i − E·d_i + (h² + u² + E² − ℓ²)/(2u)` vanishes
+    /// (`R_E > 0` while `p_i < E`, for `E` above the smaller closure root):
+    /// unlike `p_i`, which has a square-root branch point within ~0.25 rad,
+    /// `R_E` is smooth far out, so its series at 0 predicts the crossing to
+    /// ~1e-7 rad (series reversion, polished by one Newton step on the
+    /// series). One exact probe there and one cubic correction step (exact
+    /// value and slope, the series' curvature) finish it; a second or third
+    /// probe only when the correction is not yet below [`ACCEPT_STEP`].
+    ///
+    /// An end is `None` when any check fails: no slider moving toward an
+    /// end, a prediction out of range or inconsistent, a correction too large
+    /// to trust the series, the other slider, a link's reach or the tilt
+    /// limit near the end.
+    #[inline(always)]
+    fn series_ends(
+        &self,
+        s: &AxisSeries,
+        probe: impl Fn(f64) -> Option<([Dual; 2], [Dual; 2], f64)>,
+    ) -> [Option<f64>; 2] {
+        let gp = self.geometry().params();
+        let (h, u, l) = (gp.pivot_height, gp.plate_radius, gp.link_length);
+        let (lo, hi) = (gp.p_min, gp.p_max);
+        let k_end = |e: f64| (h * h + u * u + e * e - l * l) / (2.0 * u);
+        // Residual series (in x) of slider i at the end it meets going down
+        // (r[i][0]) and going up (r[i][1]) the axis; sign of p_i' = sign of
+        // p_i·d_i' − h·z_i'.
+        let mut r = [[[0.0; SERIES]; 2]; 2];
+        let mut ends = [[0.0; 2]; 2];
+        for i in 0..2 {
+            let rising = s.p[i] * s.d[i][1] - h * s.z[i][1] > 0.0;
+            ends[i] = if rising { [lo, hi] } else { [hi, lo] };
+            for j in 0..2 {
+                let e = ends[i][j];
+                for (k, rk) in r[i][j].iter_mut().enumerate() {
+                    *rk = h * s.z[i][k] - e * s.d[i][k];
+                }
+                r[i][j][0] += k_end(e);
+            }
+        }
+        // The nearest predicted root on each side: x = w·(1 + …) by series
+        // reversion, w = −R(0)/R'(0).
+        let mut x1 = [f64::NEG_INFINITY, f64::INFINITY];
+        let mut active = [0usize; 2];
+        for (j, dir) in [(0, -1.0), (1, 1.0)] {
+            for (i, ri) in r.iter().enumerate() {
+                let c = &ri[j];
+                let b1 = c[1];
+                // Heading for 0 in this direction.
+                if !(b1 * c[0] * dir < 0.0) {
+                    continue;
+                }
+                let inv = 1.0 / b1;
+                let w = -c[0] * inv;
+                let (q2, q3, q4, q5) = (c[2] * inv, c[3] * inv, c[4] * inv, c[5] * inv);
+                if !((q2 * w).abs() < 0.5) {
+                    continue;
+                }
+                let q22 = q2 * q2;
+                let r2 = -q2;
+                let r3 = 2.0 * q22 - q3;
+                let r4 = 5.0 * q2 * q3 - q4 - 5.0 * q22 * q2;
+                let r5 = 6.0 * q2 * q4 + 3.0 * q3 * q3 + 14.0 * q22 * q22 - q5 - 21.0 * q22 * q3;
+                let mut x = w * (1.0 + w * (r2 + w * (r3 + w * (r4 + w * r5))));
+                let (v, d) = horner(c, x);
+                if !(d * b1 > 0.0) {
+                    continue;
+                }
+                x -= v / d;
+                if x * dir > 0.0 && x * dir < x1[j] * dir {
+                    x1[j] = x;
+                    active[j] = i;
+                }
+            }
+        }
+        let k0 = l * l - h * h - u * u;
+        let mut out = [None; 2];
+        for (j, dir) in [(0, -1.0), (1, 1.0)] {
+            out[j] = (|| {
+                let x1 = x1[j];
+                if !(x1.abs() < SEARCH_LIMIT) {
+                    return None;
+                }
+                let (a, o) = (active[j], 1 - active[j]);
+                // Halfway there, the series keeps the other slider inside.
+                let ro = &r[o][j];
+                if !(horner(ro, 0.5 * x1).0 * ro[0] > 0.0) {
+                    return None;
+                }
+                let c = &r[a][j];
+                let e = ends[a][j];
+                let mut x = x1;
+                for _ in 0..MAX_SERIES_PROBES {
+                    let (d, z, nz) = probe(x)?;
+                    // Residual and slope, exact; curvature from the series.
+                    let res = h * z[a].v - e * d[a].v + k_end(e);
+                    let d1 = h * z[a].d - e * d[a].d;
+                    if !(d1 * c[0] * dir < 0.0) {
+                        return None;
+                    }
+                    let m2 = 2.0 * c[2] + x * (6.0 * c[3] + x * (12.0 * c[4] + x * 20.0 * c[5]));
+                    let m3 = 6.0 * c[3] + x * (24.0 * c[4] + x * 60.0 * c[5]);
+                    let inv = 1.0 / d1;
+                    let mut dx = -res * inv;
+                    for _ in 0..2 {
+                        dx = -(res + dx * dx * (0.5 * m2 + dx * m3 * (1.0 / 6.0))) * inv;
+                    }
+                    if !(dx.abs() < ACCEPT_STEP) {
+                        // Not yet exact: probe again at the corrected point.
+                        if !(dx.abs() < MAX_SERIES_STEP) {
+                            return None;
+                        }
+                        x += dx;
+                        continue;
+                    }
+                    let end = x + dx;
+                    if !(end.abs() < SEARCH_LIMIT && nz - dx.abs() > self.x2().cos_tilt_limit()) {
+                        return None;
+                    }
+                    // At the end: both links reach their rails and the other
+                    // slider is strictly inside (both residuals clear of 0).
+                    let margin = 1e-10;
+                    let di = [d[0].v + d[0].d * dx, d[1].v + d[1].d * dx];
+                    let zi = [z[0].v + z[0].d * dx, z[1].v + z[1].d * dx];
+                    for i in 0..2 {
+                        let qe = u * di[i];
+                        if !(qe * qe - 2.0 * h * u * zi[i] + k0 > margin) {
+                            return None;
+                        }
+                    }
+                    let r_hi = h * zi[o] - hi * di[o] + k_end(hi);
+                    let r_lo = h * zi[o] - lo * di[o] + k_end(lo);
+                    if !(r_hi > margin && r_lo < -margin) {
+                        return None;
+                    }
+                    return Some(end);
+                }
+                None
+            })();
+        }
+        out
+    }
+
     /// The reachable interval along one cockpit axis.
     fn axis_interval(&self, yaw: f64, fixed: f64, along_roll: bool) -> Interval {
         if !(yaw.is_finite() && fixed.is_finite()) {
@@ -253,6 +560,19 @@ impl X360 {
         let (sa, ca) = yaw.sin_cos();
         let fixed = fixed.sin_cos();
         let probe = |x: f64| self.probe(sa, ca, x, fixed, along_roll);
+        if let Some(series) = self.series_at_zero(sa, ca, fixed, along_roll) {
+            // The usual case: 0 is reachable and the series there predicts
+            // both ends closely; one exact probe per end finishes them.
+            let dirs = |x: f64| self.dirs_probe(sa, ca, x, fixed, along_roll);
+            let [lo, hi] = self.series_ends(&series, dirs);
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                return Interval::new(lo, hi);
+            }
+            let start = series.probe(self.geometry());
+            let lo = lo.unwrap_or_else(|| self.edge(&probe, start, -1.0));
+            let hi = hi.unwrap_or_else(|| self.edge(&probe, start, 1.0));
+            return Interval::new(lo, hi);
+        }
         let Some(start) = self.find_inside(&probe) else {
             return EMPTY_INTERVAL;
         };
