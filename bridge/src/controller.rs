@@ -131,15 +131,26 @@ impl Controller {
             p2,
             turntable: tt,
         };
-        let sent_pose = match self.seat.x2().forward([p1, p2], self.seed) {
-            Ok(base) => {
+        // What was sent is the cueing's pose itself unless the limiter or a
+        // failed inverse changed it; only then solve the forward kinematics.
+        let sent_pose = if !limited && !ik_failed {
+            cue.pose
+        } else {
+            // Seed Newton from the last pose sent.
+            if let Ok((base, _)) = X360::split(&self.sent_prev[0]) {
                 self.seed = base;
-                X360::compose(base, tt)
             }
-            // The limiter keeps the sliders in the stroke, so this does not
-            // happen; keep the last pose rather than invent one.
-            Err(_) => self.sent_prev[0],
+            match self.seat.x2().forward([p1, p2], self.seed) {
+                Ok(base) => {
+                    self.seed = base;
+                    X360::compose(base, tt)
+                }
+                // The limiter keeps the sliders in the stroke, so this does
+                // not happen; keep the last pose rather than invent one.
+                Err(_) => self.sent_prev[0],
+            }
         };
+
         let t2 = self.period * self.period;
         let [p0, pm1] = self.sent_prev;
         let onset_sent = if self.k >= 1 {

@@ -31,6 +31,11 @@ use crate::roma::{solve_tracking, AxisConstraints, AxisSolution};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
 use serde::Serialize;
 
+/// How close to a pitch bound (rad) the step re-plans pitch against every
+/// roll the roll axis can reach; farther in, one step of roll motion
+/// (at most `ω·T + α·T²`, a few mrad) cannot move the bound past the pose.
+const PITCH_CORNER_MARGIN_RAD: f64 = 0.02;
+
 /// One axis's ROMA data for the step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct AxisDiagnostics {
@@ -246,25 +251,29 @@ impl Cueing {
         };
 
         // Pitch, then roll (interval at the new yaw and the chosen pitch).
-        // Pitch's interval holds for every roll the roll axis can reach this
-        // step (its coasting position ± a·T²): at a corner of the workspace
-        // a pitch valid only for the previous roll could leave roll no
-        // reachable value, and the pose would fall outside.
-        let pitch_iv = {
-            let (r, r_prev) = (self.cur[2], self.prev[2]);
-            let coast = 2.0 * r - r_prev;
+        // Near a pitch bound, pitch's interval must hold for every roll the
+        // roll axis can reach this step (its coasting position ± a·T²): at
+        // a corner of the workspace a pitch valid only for the previous roll
+        // could leave roll no reachable value, and the pose would fall
+        // outside. Away from the bounds the interval at the current roll
+        // serves (it saves two workspace queries on most ticks).
+        let r = self.cur[2];
+        let iv_here = ws.pitch_interval(yaw, r);
+        let (mut pitch, mut dp) =
+            self.axis(1, cl.command[1], cl.onset[0], iv_here, pr_rate[0], roma);
+        if pitch - iv_here.lo < PITCH_CORNER_MARGIN_RAD
+            || iv_here.hi - pitch < PITCH_CORNER_MARGIN_RAD
+        {
+            let coast = 2.0 * r - self.prev[2];
             let reach = p.limits.pitch_roll_accel_rad_s2 * t * t;
             let (lo, hi) = ((coast - reach).min(r), (coast + reach).max(r));
             let both = ws
                 .pitch_interval(yaw, lo)
                 .intersect(&ws.pitch_interval(yaw, hi));
-            if both.is_empty() {
-                ws.pitch_interval(yaw, r)
-            } else {
-                both
+            if !both.is_empty() {
+                (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], both, pr_rate[0], roma);
             }
-        };
-        let (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], pitch_iv, pr_rate[0], roma);
+        }
         let roll_iv = ws.roll_interval(yaw, pitch);
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
         diag.pitch = dp;

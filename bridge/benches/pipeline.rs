@@ -1,0 +1,147 @@
+//! Speed of the headless pipeline, measured side by side in one run.
+//!
+//! * `flight/bare_jsbsim`: load the script and step JSBSim to the end.
+//! * `flight/trace_only`: the same plus the sample read and `vehicle.csv`
+//!   (issue 2's `bridge fly`).
+//! * `flight/bridge_fly_roma`: the whole headless `bridge fly` with ROMA:
+//!   three threads, resampling, cueing, kinematics, limiter, both CSVs.
+//!   The ratio to `bare_jsbsim` is the pipeline's overhead (target < 1.10).
+//! * `tick/*`: one control tick (cueing + X-360/X-2 inverse kinematics +
+//!   limiter + forward kinematics of what was sent) on inputs recorded from
+//!   a real flight (target < 1 µs median).
+//! * Latency from a vehicle sample entering the channel to its motor command
+//!   leaving the cueing thread: printed after the criterion groups as median,
+//!   p99 and max over a whole flight.
+
+use bridge::config::CabinetConfig;
+use bridge::controller::Controller;
+use bridge::fdm::VehicleSample;
+use bridge::flight::{load, record, step_to_end, FlyOptions};
+use bridge::pipeline::{motion_input, run, CueingRun, PipelineOptions};
+use bridge::trace::VehicleCsvWriter;
+use criterion::{BatchSize, Criterion};
+use cueing::frames::MotionInput;
+use cueing::Algorithm;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn script() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/c172x_turns.xml")
+}
+
+fn samples() -> Vec<VehicleSample> {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut fdm, _) = load(&FlyOptions::new(script(), dir.path())).unwrap();
+    let mut v = Vec::new();
+    while let Some(s) = fdm.step().unwrap() {
+        v.push(s);
+    }
+    v
+}
+
+fn flight(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = FlyOptions::new(script(), dir.path());
+    let mut g = c.benchmark_group("flight");
+    g.sample_size(15);
+    g.bench_function("bare_jsbsim", |b| {
+        b.iter(|| {
+            let (mut fdm, _) = load(&opts).unwrap();
+            step_to_end(&mut fdm).unwrap()
+        })
+    });
+    g.bench_function("trace_only", |b| {
+        b.iter(|| {
+            let (mut fdm, _) = load(&opts).unwrap();
+            let file = std::fs::File::create(dir.path().join("vehicle.csv")).unwrap();
+            let mut csv =
+                VehicleCsvWriter::new(std::io::BufWriter::with_capacity(1 << 16, file)).unwrap();
+            let r = record(&mut fdm, &mut csv, |_| {}).unwrap();
+            csv.finish().unwrap();
+            r.steps
+        })
+    });
+    let popts = PipelineOptions {
+        fly: opts.clone(),
+        cabinet: CabinetConfig::default(),
+        algorithms: vec![Algorithm::Roma],
+    };
+    g.bench_function("bridge_fly_roma", |b| {
+        b.iter(|| run(&popts, |_| {}).unwrap().ticks.len())
+    });
+    g.finish();
+}
+
+fn tick(c: &mut Criterion, inputs: &[MotionInput]) {
+    let mut g = c.benchmark_group("tick");
+    for alg in [Algorithm::Roma, Algorithm::Clwf] {
+        let name = if alg == Algorithm::Roma {
+            "roma"
+        } else {
+            "clwf"
+        };
+        g.bench_function(name, |b| {
+            b.iter_batched_ref(
+                || {
+                    (
+                        Controller::new(&CabinetConfig::default(), alg).unwrap(),
+                        0usize,
+                    )
+                },
+                |(ctrl, i)| {
+                    let u = &inputs[*i % inputs.len()];
+                    *i += 1;
+                    ctrl.tick(*i as f64 * 0.01, u).cmd.p1
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+/// Sample-to-command latency through the real channel and cueing thread.
+fn latency(samples: &[VehicleSample]) {
+    let (tx, rx) = crossbeam_channel::bounded::<(Instant, VehicleSample)>(16);
+    let mut run = CueingRun::new(&CabinetConfig::default(), &[Algorithm::Roma]).unwrap();
+    let consumer = std::thread::spawn(move || {
+        let mut lat = Vec::with_capacity(20_000);
+        for (sent, s) in rx.iter() {
+            run.push(&s, |r| {
+                std::hint::black_box(r.out.cmd);
+                lat.push(sent.elapsed().as_nanos() as u64);
+            });
+        }
+        lat
+    });
+    for s in samples {
+        // Paced like a cabinet feed (one sample in flight at a time), so the
+        // latency is the channel hop plus the tick, not queueing.
+        tx.send((Instant::now(), *s)).unwrap();
+        let t = Instant::now();
+        while t.elapsed().as_micros() < 20 {
+            std::hint::spin_loop();
+        }
+    }
+    drop(tx);
+    let mut lat = consumer.join().unwrap();
+    lat.sort_unstable();
+    let q = |p: f64| lat[((lat.len() - 1) as f64 * p) as usize];
+    println!(
+        "latency/sample_to_command_roma: n = {}, median {} ns, p99 {} ns, max {} ns",
+        lat.len(),
+        q(0.5),
+        q(0.99),
+        lat[lat.len() - 1]
+    );
+}
+
+fn main() {
+    let samples = samples();
+    let inputs: Vec<MotionInput> = samples.iter().map(motion_input).collect();
+    let mut c = Criterion::default().configure_from_args();
+    flight(&mut c);
+    tick(&mut c, &inputs);
+    latency(&samples);
+    c.final_summary();
+}
