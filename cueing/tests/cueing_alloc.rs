@@ -10,21 +10,24 @@ use cueing::frames::{MotionInput, Vec3};
 use cueing::Algorithm;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
-    // Const-initialised: reading it never allocates.
+    // Const-initialised: using them never allocates. Per thread, so tests
+    // running in parallel do not see each other's allocations.
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.with(|c| c.get()) {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|a| a.set(a.get() + 1));
     }
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|a| a.get())
 }
 
 unsafe impl GlobalAlloc for Counting {
@@ -59,14 +62,14 @@ fn step_does_not_allocate() {
         inputs[100].specific_force = Vec3::new(f64::NAN, 0.0, 0.0);
         inputs[200] = input(100.0, -100.0, 10.0, -10.0, 10.0);
         let mut sink = 0.0;
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocs();
         COUNTING.with(|c| c.set(true));
         for u in &inputs {
             let o = cue.step(u, &ws);
             sink += o.pose.pitch;
         }
         COUNTING.with(|c| c.set(false));
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = allocs();
         assert!(sink.is_finite());
         assert_eq!(
             after - before,
@@ -79,10 +82,10 @@ fn step_does_not_allocate() {
 
 #[test]
 fn the_counter_sees_an_allocation_on_this_thread() {
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     COUNTING.with(|c| c.set(true));
     let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(16));
     COUNTING.with(|c| c.set(false));
     drop(v);
-    assert!(ALLOCS.load(Ordering::SeqCst) > before);
+    assert!(allocs() > before);
 }
