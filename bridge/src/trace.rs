@@ -184,7 +184,7 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
         "wow",
         "segment",
     ]
-    .map(|n| col(n));
+    .map(col);
     let mut out = Vec::new();
     let mut last_t = f64::NEG_INFINITY;
     for (i, line) in lines.enumerate() {

@@ -85,10 +85,10 @@ proptest! {
         let mut last = [0.0f64; 2];
         for u in expand(&segs) {
             let o = cue.step(&u, &ws);
-            for i in 0..2 {
-                let d = o.diag.tilt[i] - last[i];
+            for (l, tilt) in last.iter_mut().zip(o.diag.tilt) {
+                let d = tilt - *l;
                 prop_assert!(d.abs() <= lim * (1.0 + 1e-12), "tilt rate {} > {}", d / t, lim / t);
-                last[i] = o.diag.tilt[i];
+                *l = tilt;
             }
         }
     }

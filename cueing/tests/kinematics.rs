@@ -527,8 +527,7 @@ fn check_against_reference(
     // accept it when its ends check out against the reference directly.
     let is_missed_sliver = |i: cueing::bounds::Interval| {
         let w = i.hi - i.lo;
-        w >= 0.0
-            && w < 2e-3
+        (0.0..2e-3).contains(&w)
             && inside(0.5 * (i.lo + i.hi))
             && inside(i.lo + TOL)
             && inside(i.hi - TOL)
