@@ -162,7 +162,9 @@ impl AxisLimiter {
         }
         let at = self.limits.a_max * self.period;
         let at2 = at * self.period;
-        let n = ((-1.0 + (1.0 + 8.0 * d / at2).sqrt()) * 0.5).floor().max(0.0);
+        let n = ((-1.0 + (1.0 + 8.0 * d / at2).sqrt()) * 0.5)
+            .floor()
+            .max(0.0);
         d / (self.period * (n + 1.0)) + at * n * 0.5
     }
 
@@ -230,7 +232,11 @@ mod tests {
             let v = (p - p_prev) / period;
             assert!(p >= l.min && p <= l.max, "position {p}");
             assert!(v.abs() <= l.v_max * (1.0 + 1e-9), "speed {v}");
-            assert!((v - v_prev).abs() <= l.a_max * period * (1.0 + 1e-9) + 1e-12, "accel {}", (v - v_prev) / period);
+            assert!(
+                (v - v_prev).abs() <= l.a_max * period * (1.0 + 1e-9) + 1e-12,
+                "accel {}",
+                (v - v_prev) / period
+            );
             v_prev = v;
         }
     }
@@ -251,7 +257,10 @@ mod tests {
             ax.step(0.29);
         }
         assert!(ax.velocity() > 0.0);
-        let targets = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY].into_iter().cycle().take(300);
+        let targets = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY]
+            .into_iter()
+            .cycle()
+            .take(300);
         check_run(targets.clone(), 0.01);
         for t in targets {
             ax.step(t);
@@ -274,7 +283,13 @@ mod tests {
     fn bad_limits_are_refused_with_the_field() {
         let mut l = limits();
         l.min = 0.3;
-        assert!(matches!(l.validate("slider 1"), Err(LimitError::EmptyRange { axis: "slider 1", .. })));
+        assert!(matches!(
+            l.validate("slider 1"),
+            Err(LimitError::EmptyRange {
+                axis: "slider 1",
+                ..
+            })
+        ));
         let mut l = limits();
         l.v_max = 0.0;
         let e = l.validate("slider 2").unwrap_err().to_string();
