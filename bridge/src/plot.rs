@@ -204,7 +204,8 @@ pub fn bar_chart(
         } else {
             0.0
         },
-        y_top + 0.08 * span,
+        // Headroom for the legend in the upper right corner.
+        y_top + 0.25 * span,
     );
     let err = |e: &dyn std::fmt::Display| PlotError::Backend {
         title: title.into(),
@@ -252,12 +253,14 @@ pub fn bar_chart(
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
         .map_err(|e| err(&e))?;
     // Category names centred under their groups, shortened to fit.
-    let max_chars = (group_px as usize / 7).max(4);
+    let per_group_px = chart.backend_coord(&(1.0, y0)).0 - chart.backend_coord(&(0.0, y0)).0;
+    let max_chars = (per_group_px.max(0) as usize / 7).max(4);
     use plotters::style::text_anchor;
     let style = TextStyle::from(("sans-serif", 13).into_font())
         .pos(text_anchor::Pos::new(
