@@ -8,6 +8,7 @@ pub mod flight;
 pub mod logging;
 pub mod pipeline;
 pub mod plot;
+pub mod report;
 pub mod script;
 pub mod tick;
 pub mod trace;
