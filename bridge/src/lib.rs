@@ -12,3 +12,4 @@ pub mod report;
 pub mod script;
 pub mod tick;
 pub mod trace;
+pub mod tune;

@@ -30,6 +30,8 @@ enum Command {
     Cue(cmd::cue::CueArgs),
     /// Print or check a cabinet configuration.
     Config(cmd::config::ConfigArgs),
+    /// Tune an aircraft's motion profile with the GA on its scripted flights.
+    Tune(cmd::tune::TuneArgs),
     /// Optimise the platform geometry (spread angle and more) with the GA.
     Design(cmd::design::DesignArgs),
     /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
@@ -43,6 +45,7 @@ fn main() -> ExitCode {
         Command::Fly(args) => cmd::fly::run_fly(args),
         Command::Cue(args) => cmd::cue::run_cue(args),
         Command::Config(args) => cmd::config::run_config(args),
+        Command::Tune(args) => cmd::tune::run_tune(args),
         Command::Design(args) => cmd::design::run_design(args),
         Command::Workspace(args) => cmd::design::run_workspace(args),
     };

@@ -6,3 +6,4 @@ pub mod cue;
 pub mod design;
 pub mod fly;
 pub mod report;
+pub mod tune;
