@@ -10,6 +10,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod report;
 pub mod script;
+pub mod servo;
 pub mod tick;
 pub mod trace;
 pub mod tune;

@@ -1,0 +1,596 @@
+//! The safety supervisor: the pure state machine every motor command passes
+//! on its way to the drives.
+//!
+//! ```text
+//!            Engage                 at neutral
+//!  Parked ──────────▶ Engaging ─────────────────▶ Running
+//!    ▲                   │                          │  feed stale / NaN / time backwards
+//!    │ at park, at rest  │ Park, shutdown,          ▼
+//!    └──────── Parking ◀─┴─ deadline run ──────── Washout (slowly to neutral)
+//!                ▲                                  │ at neutral
+//!                └──────────────────────────────────┘
+//!  any moving state ── link errors, missing acks, controller fault bits,
+//!                      clock backwards ──▶ Fault (latched: parks, then waits
+//!                      for the operator's ClearFault while parked) ──▶ Parked
+//! ```
+//!
+//! Every tick's command goes through one [`AxisLimiter`] per axis with the
+//! cabinet's soft stroke, speed and acceleration limits (the last stage,
+//! whatever the state), so **no command ever leaves the limits**: from one
+//! tick to the next the position moves at most `v_max·T`, the velocity
+//! changes at most `a_max·T`, and the braking envelope is kept. Engaging,
+//! washing out and parking first stop the seat (braking at `a_max`), then
+//! follow a second, slower limiter (the configured fractions of the limits)
+//! whose stroke is exactly `[here, goal]`, so it arrives without overshoot.
+//!
+//! While Parked the drives are idle (no `ENABLE` flag): the command follows
+//! the measured pose so that engaging starts from where the seat really is
+//! (the soft start from an off-centre seat).
+//!
+//! Pure: no I/O, no clock, no allocation; times come in as `now_s`.
+
+use super::link::LinkHealth;
+use super::protocol::flags;
+use super::ServoConfig;
+use crate::config::{CabinetConfig, ConfigError};
+use cueing::frames::EulerPose;
+use cueing::limiter::{AxisLimiter, AxisLimits};
+
+/// The supervisor's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SupervisorState {
+    /// At rest at the park pose, drives idle.
+    #[default]
+    Parked,
+    /// Soft start: slowly from where the seat is to neutral.
+    Engaging,
+    /// Following the controller's commands (within the limits).
+    Running,
+    /// The vehicle data went bad: slowly to neutral, then park.
+    Washout,
+    /// Slowly to the park pose.
+    Parking,
+    /// A latched fault: parking, then waiting for the operator.
+    Fault,
+}
+
+impl SupervisorState {
+    /// Whether the drives are asked to move (anything but Parked).
+    pub fn is_active(self) -> bool {
+        !matches!(self, Self::Parked)
+    }
+}
+
+/// Why the supervisor left Running (or refused to start).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// A vehicle-data target was NaN or infinite.
+    FeedNonFinite,
+    /// No fresh vehicle data within `feed_timeout_s`.
+    FeedStale,
+    /// The vehicle data's time stamp went backwards or ahead of now.
+    FeedTimeBackwards,
+    /// `now_s` went backwards or is not finite (a fault).
+    ClockBackwards,
+    /// Too many bad frames or I/O errors on the link (a fault).
+    LinkErrors,
+    /// Too many commands without an ack (a fault).
+    AcksMissing,
+    /// The controller reported fault bits (a fault; the word is kept).
+    ControllerFault(u16),
+    /// A run of missed control deadlines (soft stop).
+    DeadlineRun,
+    /// The operator asked to park.
+    Operator,
+    /// SIGINT, SIGTERM or exit.
+    Shutdown,
+}
+
+/// An operator's command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OperatorCommand {
+    /// Start: soft start to neutral, then run (only from Parked, healthy).
+    Engage,
+    /// Park now (slowly).
+    Park,
+    /// Clear a latched fault (only once parked at rest).
+    ClearFault,
+}
+
+/// Why an operator command was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refusal {
+    /// Engage while in Fault, or while the controller reports fault bits.
+    Faulted,
+    /// Engage while the link is unhealthy or the controller never answered.
+    LinkUnhealthy,
+    /// Engage while not Parked.
+    NotParked,
+    /// ClearFault before the seat is parked at rest.
+    StillMoving,
+    /// ClearFault with no fault to clear.
+    NothingToClear,
+}
+
+/// What the supervisor is given each tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorInput {
+    /// The controller's command `[slider 1 m, slider 2 m, turntable rad]`
+    /// (e.g. `TickOut::cmd`).
+    pub target: [f64; 3],
+    /// When the vehicle data behind `target` arrived, s, on the same clock
+    /// as `now_s`.
+    pub feed_stamp_s: f64,
+    /// What the link reported since the previous tick.
+    pub link: LinkHealth,
+    /// The runtime knows this tick missed its deadline (ORed with the
+    /// supervisor's own check of `now_s`).
+    pub deadline_missed: bool,
+    /// An operator command, if one arrived.
+    pub operator: Option<OperatorCommand>,
+    /// SIGINT, SIGTERM or exit requested: park.
+    pub shutdown: bool,
+}
+
+impl SupervisorInput {
+    /// An input with `target` fresh at `feed_stamp_s` and nothing else to report.
+    pub fn new(target: [f64; 3], feed_stamp_s: f64, link: LinkHealth) -> Self {
+        Self {
+            target,
+            feed_stamp_s,
+            link,
+            deadline_missed: false,
+            operator: None,
+            shutdown: false,
+        }
+    }
+}
+
+/// What the supervisor decided this tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorOutput {
+    /// The state after this tick.
+    pub state: SupervisorState,
+    /// The command to send `[slider 1 m, slider 2 m, turntable rad]`, always
+    /// within the limits.
+    pub position: [f64; 3],
+    /// Its velocity `[m/s, m/s, rad/s]` (from the previous command).
+    pub velocity: [f64; 3],
+    /// Flag word to send ([`flags`]).
+    pub flags: u16,
+    /// Why the supervisor is washing out, parking or faulted (kept until
+    /// the next start).
+    pub reason: Option<StopReason>,
+    /// The operator command refused this tick, if any.
+    pub refused: Option<Refusal>,
+    /// The limiter changed the target this tick.
+    pub limited: bool,
+    /// Ticks that missed their deadline since the start.
+    pub missed_deadlines: u64,
+    /// Parked at rest: the runtime may exit after a shutdown.
+    pub parked: bool,
+}
+
+/// The supervisor's settings, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorConfig {
+    /// Control period T, s.
+    pub period_s: f64,
+    /// Limits of `[slider 1, slider 2, turntable]` on the soft stroke (m, m, rad).
+    pub limits: [AxisLimits; 3],
+    /// Neutral pose (home), m, m, rad.
+    pub neutral: [f64; 3],
+    /// Park pose, m, m, rad (a turntable without stops parks at the nearest
+    /// equivalent angle, mod 2π).
+    pub park: [f64; 3],
+    /// Slow-phase speed as a fraction of `v_max`, in (0, 1].
+    pub slow_speed_fraction: f64,
+    /// Slow-phase acceleration as a fraction of `a_max`, in (0, 1].
+    pub slow_accel_fraction: f64,
+    /// Vehicle data older than this is stale, s.
+    pub feed_timeout_s: f64,
+    /// Link error score that faults, errors.
+    pub max_link_errors: f64,
+    /// Error score forgiven per good status, errors.
+    pub link_error_decay: f64,
+    /// Commands without an ack that fault, frames.
+    pub max_unacked: u32,
+    /// Lateness that counts as a missed deadline, periods.
+    pub deadline_slack: f64,
+    /// Consecutive missed deadlines that soft-stop, ticks.
+    pub max_missed_deadlines: u32,
+}
+
+impl SupervisorConfig {
+    /// The settings of a cabinet and its `[servo]` section (both validated).
+    pub fn new(cabinet: &CabinetConfig, servo: &ServoConfig) -> Result<Self, ConfigError> {
+        cabinet.validate()?;
+        servo.validate(cabinet)?;
+        let seat = cabinet.soft_seat()?;
+        let home = seat
+            .inverse(&EulerPose::HOME)
+            .map_err(|e| ConfigError::Invalid {
+                field: "platform".into(),
+                value: f64::NAN,
+                limit: format!("home is not reachable: {e}"),
+            })?;
+        let limits = cabinet.axis_limits();
+        let park_slider = servo.park_slider_m.unwrap_or(limits[0].min);
+        let park_tt = 0.0_f64.clamp(limits[2].min, limits[2].max);
+        Ok(Self {
+            period_s: cabinet.cueing.period_s,
+            limits,
+            neutral: [home.p1, home.p2, home.turntable],
+            park: [park_slider, park_slider, park_tt],
+            slow_speed_fraction: servo.slow_speed_fraction,
+            slow_accel_fraction: servo.slow_accel_fraction,
+            feed_timeout_s: servo.feed_timeout_s,
+            max_link_errors: servo.max_link_errors,
+            link_error_decay: servo.link_error_decay,
+            max_unacked: servo.max_unacked,
+            deadline_slack: servo.deadline_slack,
+            max_missed_deadlines: servo.max_missed_deadlines,
+        })
+    }
+
+    /// The slow-phase limits of each axis.
+    pub fn slow_limits(&self) -> [AxisLimits; 3] {
+        self.limits.map(|l| AxisLimits {
+            v_max: l.v_max * self.slow_speed_fraction,
+            a_max: l.a_max * self.slow_accel_fraction,
+            ..l
+        })
+    }
+}
+
+/// The safety supervisor (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    cfg: SupervisorConfig,
+    main: [AxisLimiter; 3],
+    slow: [AxisLimiter; 3],
+    state: SupervisorState,
+    reason: Option<StopReason>,
+    goal: [f64; 3],
+    braking: bool,
+    last_now: Option<f64>,
+    last_feed_stamp: f64,
+    error_score: f64,
+    missed_run: u32,
+    missed_total: u64,
+    controller_faults: u16,
+    clear_pending: bool,
+    measured: Option<[f64; 3]>,
+    ever_answered: bool,
+}
+
+fn limiters(
+    lims: [AxisLimits; 3],
+    period: f64,
+    at: [f64; 3],
+) -> Result<[AxisLimiter; 3], ConfigError> {
+    let mk = |i: usize| {
+        AxisLimiter::new(lims[i], period, at[i]).map_err(|e| ConfigError::Invalid {
+            field: "limits".into(),
+            value: f64::NAN,
+            limit: e.to_string(),
+        })
+    };
+    Ok([mk(0)?, mk(1)?, mk(2)?])
+}
+
+impl Supervisor {
+    /// A supervisor at rest at the park pose, Parked.
+    pub fn new(cfg: SupervisorConfig) -> Result<Self, ConfigError> {
+        let main = limiters(cfg.limits, cfg.period_s, cfg.park)?;
+        let slow = limiters(cfg.slow_limits(), cfg.period_s, cfg.park)?;
+        Ok(Self {
+            cfg,
+            main,
+            slow,
+            state: SupervisorState::Parked,
+            reason: None,
+            goal: cfg.park,
+            braking: false,
+            last_now: None,
+            last_feed_stamp: f64::NEG_INFINITY,
+            error_score: 0.0,
+            missed_run: 0,
+            missed_total: 0,
+            controller_faults: 0,
+            clear_pending: false,
+            measured: None,
+            ever_answered: false,
+        })
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &SupervisorConfig {
+        &self.cfg
+    }
+
+    /// The current state.
+    pub fn state(&self) -> SupervisorState {
+        self.state
+    }
+
+    /// The last command, m, m, rad.
+    pub fn position(&self) -> [f64; 3] {
+        [0, 1, 2].map(|i| self.main[i].position())
+    }
+
+    /// The link error score (see [`ServoConfig::max_link_errors`]), errors.
+    pub fn link_error_score(&self) -> f64 {
+        self.error_score
+    }
+
+    fn link_healthy(&self, link: &LinkHealth) -> bool {
+        self.error_score < self.cfg.max_link_errors
+            && !link.send_failed
+            && (!link.acks_expected || (self.ever_answered && link.unacked <= self.cfg.max_unacked))
+    }
+
+    /// A goal for the turntable: `angle`, or its equivalent nearest the
+    /// current position when the turntable has no stops.
+    fn near(&self, axis: usize, angle: f64) -> f64 {
+        let l = &self.cfg.limits[axis];
+        if axis == 2 && !(l.min.is_finite() && l.max.is_finite()) {
+            let p = self.main[2].position();
+            let tau = std::f64::consts::TAU;
+            angle + ((p - angle) / tau).round() * tau
+        } else {
+            angle
+        }
+    }
+
+    fn begin_slow(&mut self, state: SupervisorState, to: [f64; 3], reason: Option<StopReason>) {
+        self.state = state;
+        if reason.is_some() {
+            self.reason = reason;
+        }
+        for (i, g) in to.iter().enumerate() {
+            self.goal[i] = self.near(i, *g);
+        }
+        self.braking = true;
+        self.start_slow_move();
+    }
+
+    /// Once every axis is at rest, sets up the slow move: one limiter per
+    /// axis whose stroke is exactly `[here, goal]`, so its exact braking
+    /// envelope stops it at the goal without overshoot.
+    fn start_slow_move(&mut self) {
+        if !self.main.iter().all(|l| l.velocity() == 0.0) {
+            return;
+        }
+        let slow = self.cfg.slow_limits();
+        for i in 0..3 {
+            let here = self.main[i].position();
+            let lo = here.min(self.goal[i]);
+            let hi = here.max(self.goal[i]).max(lo + 1e-9);
+            let lim = AxisLimits {
+                min: lo,
+                max: hi,
+                ..slow[i]
+            };
+            match AxisLimiter::new(lim, self.cfg.period_s, here) {
+                Ok(l) => self.slow[i] = l,
+                // Cannot happen with validated limits; keep braking (hold).
+                Err(_) => return,
+            }
+        }
+        self.braking = false;
+    }
+
+    fn fault(&mut self, reason: StopReason) {
+        if self.state != SupervisorState::Fault {
+            self.begin_slow(SupervisorState::Fault, self.cfg.park, Some(reason));
+        }
+    }
+
+    fn arrived(&self) -> bool {
+        !self.braking
+            && (0..3).all(|i| {
+            (self.main[i].position() - self.goal[i]).abs() < 1e-9
+                && self.main[i].velocity().abs() < 1e-9
+        })
+    }
+
+    /// Runs one control tick at `now_s` (the runtime's monotonic clock, s).
+    pub fn tick(&mut self, now_s: f64, input: &SupervisorInput) -> SupervisorOutput {
+        use SupervisorState as S;
+        let mut refused = None;
+        let link = &input.link;
+
+        // Clock: going backwards is a fault; lateness is a missed deadline.
+        let mut late = input.deadline_missed;
+        match self.last_now {
+            Some(last) if !(now_s >= last) => self.fault(StopReason::ClockBackwards),
+            Some(last) => {
+                late |= now_s - last > self.cfg.period_s * (1.0 + self.cfg.deadline_slack);
+                self.last_now = Some(now_s);
+            }
+            None if !now_s.is_finite() => self.fault(StopReason::ClockBackwards),
+            None => self.last_now = Some(now_s),
+        }
+        if late {
+            self.missed_run += 1;
+            self.missed_total += 1;
+        } else {
+            self.missed_run = 0;
+        }
+
+        // Link bookkeeping.
+        self.error_score = (self.error_score - self.cfg.link_error_decay * link.statuses as f64)
+            .max(0.0)
+            + link.errors as f64
+            + if link.send_failed { 1.0 } else { 0.0 };
+        if link.statuses > 0 {
+            self.ever_answered = true;
+        }
+        if link.acks_expected {
+            self.controller_faults = link.faults;
+            if let Some(m) = link.measured {
+                if m.iter().all(|x| x.is_finite()) {
+                    self.measured = Some(m);
+                }
+            }
+        }
+        if self.controller_faults == 0 {
+            self.clear_pending = false;
+        }
+
+        // Monitors of the moving states.
+        if matches!(
+            self.state,
+            S::Engaging | S::Running | S::Washout | S::Parking
+        ) {
+            if self.controller_faults != 0 {
+                self.fault(StopReason::ControllerFault(self.controller_faults));
+            } else if self.error_score >= self.cfg.max_link_errors {
+                self.fault(StopReason::LinkErrors);
+            } else if link.acks_expected && link.unacked > self.cfg.max_unacked {
+                self.fault(StopReason::AcksMissing);
+            }
+        }
+
+        // The vehicle data (only matters while running).
+        let stamp = input.feed_stamp_s;
+        let feed_problem = if !input.target.iter().all(|x| x.is_finite()) {
+            Some(StopReason::FeedNonFinite)
+        } else if stamp.is_nan()
+            || stamp < self.last_feed_stamp
+            || self.last_now.is_some_and(|n| stamp > n)
+        {
+            Some(StopReason::FeedTimeBackwards)
+        } else if self
+            .last_now
+            .is_some_and(|n| n - stamp > self.cfg.feed_timeout_s)
+        {
+            Some(StopReason::FeedStale)
+        } else {
+            None
+        };
+        if stamp.is_finite() && stamp > self.last_feed_stamp {
+            self.last_feed_stamp = stamp;
+        }
+        if self.state == S::Running {
+            if let Some(r) = feed_problem {
+                self.begin_slow(S::Washout, self.cfg.neutral, Some(r));
+            }
+        }
+
+        // Soft stops.
+        let soft_stop = if input.shutdown {
+            Some(StopReason::Shutdown)
+        } else if self.missed_run >= self.cfg.max_missed_deadlines {
+            Some(StopReason::DeadlineRun)
+        } else if input.operator == Some(OperatorCommand::Park) {
+            Some(StopReason::Operator)
+        } else {
+            None
+        };
+        if let Some(r) = soft_stop {
+            if matches!(self.state, S::Engaging | S::Running | S::Washout) {
+                self.begin_slow(S::Parking, self.cfg.park, Some(r));
+            }
+        }
+
+        // Operator.
+        match input.operator {
+            Some(OperatorCommand::Engage) => {
+                refused = if self.state == S::Fault || self.controller_faults != 0 {
+                    Some(Refusal::Faulted)
+                } else if self.state != S::Parked {
+                    Some(Refusal::NotParked)
+                } else if !self.link_healthy(link) {
+                    Some(Refusal::LinkUnhealthy)
+                } else if input.shutdown {
+                    Some(Refusal::NotParked)
+                } else {
+                    self.reason = None;
+                    self.missed_run = 0;
+                    self.begin_slow(S::Engaging, self.cfg.neutral, None);
+                    None
+                };
+            }
+            Some(OperatorCommand::ClearFault) => match self.state {
+                S::Fault if self.arrived() => {
+                    self.state = S::Parked;
+                    self.clear_pending = self.controller_faults != 0;
+                }
+                S::Fault => refused = Some(Refusal::StillMoving),
+                S::Parked if self.controller_faults != 0 => self.clear_pending = true,
+                _ => refused = Some(Refusal::NothingToClear),
+            },
+            _ => {}
+        }
+
+        // Motion: the slow limiter (if any) feeds the main one, which is
+        // always the last stage.
+        let prev = self.position();
+        match self.state {
+            S::Parked => {
+                let at = match self.measured {
+                    Some(m) => m,
+                    None => prev,
+                };
+                for i in 0..3 {
+                    self.main[i].reset(at[i]);
+                    self.slow[i].reset(at[i]);
+                }
+            }
+            S::Running => {
+                for i in 0..3 {
+                    self.main[i].step(input.target[i]);
+                }
+            }
+            S::Engaging | S::Washout | S::Parking | S::Fault if self.braking => {
+                // First stop (at the full deceleration limit), then move slowly.
+                for l in &mut self.main {
+                    l.step(f64::NAN);
+                }
+                self.start_slow_move();
+            }
+            S::Engaging | S::Washout | S::Parking | S::Fault => {
+                for i in 0..3 {
+                    let p = self.slow[i].step(self.goal[i]);
+                    self.main[i].step(p);
+                }
+            }
+        }
+        let position = self.position();
+        let limited = self.main.iter().any(|l| l.limited()) && self.state == S::Running;
+
+        // Phase ends.
+        let arrived = self.state != S::Parked && self.arrived();
+        match self.state {
+            S::Engaging if arrived => self.state = S::Running,
+            S::Washout if arrived => self.begin_slow(S::Parking, self.cfg.park, None),
+            S::Parking if arrived => self.state = S::Parked,
+            _ => {}
+        }
+
+        let flags = match self.state {
+            S::Engaging | S::Running | S::Washout | S::Parking => flags::ENABLE,
+            S::Fault => flags::PARK,
+            S::Parked if self.clear_pending => flags::CLEAR_FAULT,
+            S::Parked => 0,
+        };
+        let velocity = if self.state == S::Parked {
+            [0.0; 3]
+        } else {
+            [0, 1, 2].map(|i| (position[i] - prev[i]) / self.cfg.period_s)
+        };
+        SupervisorOutput {
+            state: self.state,
+            position,
+            velocity,
+            flags,
+            reason: self.reason,
+            refused,
+            limited,
+            missed_deadlines: self.missed_total,
+            parked: self.state == S::Parked,
+        }
+    }
+}
