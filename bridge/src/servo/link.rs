@@ -170,6 +170,11 @@ impl<P: Read + Write> XmotionLink<P> {
         &mut self.port
     }
 
+    /// The newest acknowledged sequence number, if any.
+    pub fn latest_ack(&self) -> Option<u16> {
+        self.last_acked
+    }
+
     /// The sequence number the next command will carry.
     pub fn next_seq(&self) -> u16 {
         self.next_seq
