@@ -397,3 +397,47 @@ proptest::proptest! {
         proptest::prop_assert_eq!(last, Some(Ok(Frame::Command(f))));
     }
 }
+
+#[test]
+fn servo_sim_command_serves_a_pty_and_exits_cleanly_on_sigint() {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
+        .args(["servo-sim", "--print-pty"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let path = line.trim().to_string();
+    assert!(path.starts_with("/dev/"), "{path:?}");
+    let cfg = ServoConfig {
+        port: path,
+        baud: 500_000,
+        ..ServoConfig::default()
+    };
+    let port = bridge::servo::link::open_port(&cfg).unwrap();
+    let mut link = XmotionLink::new(port);
+    let t0 = Instant::now();
+    while link.stats().statuses < 20 && t0.elapsed() < PATIENCE {
+        link.send(&ServoCommand {
+            position: [0.0; 3],
+            counts: park_counts(),
+            flags: flags::ENABLE,
+        })
+        .unwrap();
+        link.poll();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(link.stats().statuses >= 20, "{:?}", link.stats());
+    assert_eq!(link.stats().crc_errors + link.stats().framing_errors, 0);
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "servo-sim exits 0 on SIGINT: {status:?}");
+}

@@ -36,6 +36,8 @@ enum Command {
     Design(cmd::design::DesignArgs),
     /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
     Workspace(cmd::design::WorkspaceArgs),
+    /// A virtual servo controller (xmotion protocol) on a pseudo-terminal, with fault injection.
+    ServoSim(cmd::servo_sim::ServoSimArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => cmd::tune::run_tune(args),
         Command::Design(args) => cmd::design::run_design(args),
         Command::Workspace(args) => cmd::design::run_workspace(args),
+        Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

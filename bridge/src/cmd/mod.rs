@@ -6,4 +6,5 @@ pub mod cue;
 pub mod design;
 pub mod fly;
 pub mod report;
+pub mod servo_sim;
 pub mod tune;
