@@ -23,8 +23,9 @@ pub struct TickOut {
     pub input: MotionInput,
     /// The cueing's output and diagnostics.
     pub cue: CueingOutput,
-    /// Motor coordinates of the cueing's pose before the limiter (held at
-    /// the last reachable command when the pose had no inverse).
+    /// Motor coordinates of the cueing's pose before the limiter (when the
+    /// pose had no inverse: of the reachable pose nearest it on the way from
+    /// the last reachable one).
     pub cmd_target: MotorCommand,
     /// Motor coordinates sent, after the limiter (m, m, rad).
     pub cmd: MotorCommand,
@@ -37,7 +38,8 @@ pub struct TickOut {
     pub onset_sent: [f64; 2],
     /// The limiter changed at least one axis's target this tick.
     pub limited: bool,
-    /// The cueing's pose had no inverse kinematics (the last command was held).
+    /// The cueing's pose had no inverse kinematics (the command went to the
+    /// nearest reachable pose instead).
     pub ik_failed: bool,
 }
 
@@ -51,6 +53,7 @@ pub struct Controller {
     period: f64,
     k: u64,
     last_target: MotorCommand,
+    last_reachable: EulerPose,
     seed: BaseAngles,
     sent_prev: [EulerPose; 2],
 }
@@ -89,6 +92,7 @@ impl Controller {
             period,
             k: 0,
             last_target: home,
+            last_reachable: EulerPose::HOME,
             seed: BaseAngles::default(),
             sent_prev: [EulerPose::HOME; 2],
         })
@@ -114,12 +118,47 @@ impl Controller {
         &self.config
     }
 
+    /// The command for the reachable pose nearest `pose` on the straight
+    /// line from the last reachable pose (bisection, 12 halvings: about
+    /// 0.02 % of the step); the last command if `pose` is not finite.
+    fn nearest_reachable(&mut self, pose: &EulerPose) -> MotorCommand {
+        if !pose.is_finite() {
+            return self.last_target;
+        }
+        let from = self.last_reachable;
+        let at = |s: f64| {
+            EulerPose::new(
+                from.yaw + s * (pose.yaw - from.yaw),
+                from.pitch + s * (pose.pitch - from.pitch),
+                from.roll + s * (pose.roll - from.roll),
+            )
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut best = (self.last_target, from);
+        for _ in 0..12 {
+            let mid = 0.5 * (lo + hi);
+            let p = at(mid);
+            match self.seat.inverse(&p) {
+                Ok(m) => {
+                    lo = mid;
+                    best = (m, p);
+                }
+                Err(_) => hi = mid,
+            }
+        }
+        self.last_reachable = best.1;
+        best.0
+    }
+
     /// Runs one control tick at time `t_s` on a platform-frame reference.
     pub fn tick(&mut self, t_s: f64, input: &MotionInput) -> TickOut {
         let cue = self.cueing.step(input, &self.seat);
         let (target, ik_failed) = match self.seat.inverse(&cue.pose) {
-            Ok(m) => (m, false),
-            Err(_) => (self.last_target, true),
+            Ok(m) => {
+                self.last_reachable = cue.pose;
+                (m, false)
+            }
+            Err(_) => (self.nearest_reachable(&cue.pose), true),
         };
         self.last_target = target;
         let p1 = self.limiters[0].step(target.p1);
