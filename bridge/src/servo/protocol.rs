@@ -443,6 +443,41 @@ mod tests {
         assert_eq!(got, vec![Ok(Frame::Command(c)), Ok(Frame::Status(s))]);
     }
 
+    fn hex(s: &str) -> Vec<u8> {
+        s.split_whitespace()
+            .map(|b| u8::from_str_radix(b, 16).unwrap())
+            .collect()
+    }
+
+    /// The worked example of `docs/servo-protocol.md`, byte for byte.
+    #[test]
+    fn doc_example_frames() {
+        let c = CommandFrame {
+            seq: 0x0102,
+            flags: flags::ENABLE,
+            targets: [30000, 30000, -12500],
+        };
+        let mut w = [0u8; MAX_WIRE];
+        let n = c.encode(&mut w);
+        assert_eq!(
+            w[..n].to_vec(),
+            hex("06 01 01 02 01 01 03 30 75 01 03 30 75 01 09 2c cf ff ff 52 1a 4b c2 00")
+        );
+        let s = StatusFrame {
+            seq: 7,
+            ack_seq: 0x0102,
+            mode: ControllerMode::Following,
+            rx_errors: 0,
+            faults: 0,
+            positions: [29990, 30004, -12480],
+        };
+        let n = s.encode(&mut w);
+        assert_eq!(
+            w[..n].to_vec(),
+            hex("04 01 81 07 04 02 01 01 01 01 03 26 75 01 03 34 75 01 09 40 cf ff ff c2 e5 59 a7 00")
+        );
+    }
+
     #[test]
     fn flipped_bit_is_a_crc_error_and_the_next_frame_decodes() {
         let c = CommandFrame {
