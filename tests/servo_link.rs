@@ -215,7 +215,9 @@ fn corrupted_answers_are_crc_failures_and_never_accepted() {
     let mut link = XmotionLink::new(slave);
     let mut totals = LinkHealth::default();
     pump(&mut link, 50, flags::ENABLE, &mut totals);
-    settle(&mut link, |l| l.stats().crc_errors + l.stats().framing_errors >= 50);
+    settle(&mut link, |l| {
+        l.stats().crc_errors + l.stats().framing_errors >= 50
+    });
     drop(sim);
     let s = *link.stats();
     assert_eq!(s.statuses, 0, "{s:?}");

@@ -3,6 +3,8 @@
 //! speed, acceleration, checked by the harness on every tick) and the state
 //! it ends in is asserted.
 
+#![allow(clippy::needless_range_loop)]
+
 use bridge::config::CabinetConfig;
 use bridge::servo::link::LinkHealth;
 use bridge::servo::protocol::{faults, flags};
@@ -173,7 +175,10 @@ fn soft_start_from_an_off_centre_seat() {
         assert_eq!(out.state, S::Engaging);
         assert_eq!(out.flags, flags::ENABLE);
         for i in 0..3 {
-            assert!(out.velocity[i].abs() <= slow[i].v_max * (1.0 + 1e-9), "soft start is slow");
+            assert!(
+                out.velocity[i].abs() <= slow[i].v_max * (1.0 + 1e-9),
+                "soft start is slow"
+            );
         }
     }
     assert_eq!(rig.sup.state(), S::Running);
@@ -197,7 +202,17 @@ fn nan_and_inf_in_the_feed_wash_out_then_park() {
             break;
         }
     }
-    assert_eq!(rig.states, vec![S::Parked, S::Engaging, S::Running, S::Washout, S::Parking, S::Parked]);
+    assert_eq!(
+        rig.states,
+        vec![
+            S::Parked,
+            S::Engaging,
+            S::Running,
+            S::Washout,
+            S::Parking,
+            S::Parked
+        ]
+    );
     rig.assert_at(rig.cfg.park);
     assert_eq!(rig.last.unwrap().reason, Some(StopReason::FeedNonFinite));
     assert!(rig.last.unwrap().parked);
@@ -226,7 +241,10 @@ fn a_feed_stall_washes_out_then_parks() {
     }
     // It washed out once the data was older than the timeout, not before.
     let timeout_ticks = (rig.cfg.feed_timeout_s / rig.cfg.period_s).round() as i32;
-    assert!((ticks_to_washout - timeout_ticks).abs() <= 1, "{ticks_to_washout}");
+    assert!(
+        (ticks_to_washout - timeout_ticks).abs() <= 1,
+        "{ticks_to_washout}"
+    );
     assert_eq!(rig.states[3..], [S::Washout, S::Parking, S::Parked]);
     assert_eq!(rig.last.unwrap().reason, Some(StopReason::FeedStale));
     rig.assert_at(rig.cfg.park);
@@ -247,7 +265,13 @@ fn a_huge_acceleration_spike_is_limited_and_running_continues() {
     }
     // A sustained one too.
     for _ in 0..200 {
-        rig.tick_with(|i, r| i.target = if r.k % 2 == 0 { [1.0, 1.0, 50.0] } else { [-1.0, -1.0, -50.0] });
+        rig.tick_with(|i, r| {
+            i.target = if r.k % 2 == 0 {
+                [1.0, 1.0, 50.0]
+            } else {
+                [-1.0, -1.0, -50.0]
+            }
+        });
     }
     rig.sway(300);
     assert_eq!(rig.sup.state(), S::Running);
@@ -388,8 +412,15 @@ fn a_controller_fault_bit_faults_and_clearing_needs_the_operator_while_parked() 
     rig.sway(100);
     let out = rig.tick_with(|i, _| i.link.faults = faults::DRIVE_3);
     assert_eq!(out.state, S::Fault);
-    assert_eq!(out.reason, Some(StopReason::ControllerFault(faults::DRIVE_3)));
-    assert_eq!(out.flags, flags::PARK, "the controller parks under its own limits");
+    assert_eq!(
+        out.reason,
+        Some(StopReason::ControllerFault(faults::DRIVE_3))
+    );
+    assert_eq!(
+        out.flags,
+        flags::PARK,
+        "the controller parks under its own limits"
+    );
     // Clearing while still moving is refused.
     let out = rig.tick_with(|i, _| {
         i.link.faults = faults::DRIVE_3;
@@ -427,7 +458,11 @@ fn operator_commands_while_in_fault_do_not_move_the_seat_out_of_fault() {
     let mut rig = Rig::new();
     rig.engage();
     rig.tick_with(|i, _| i.link.faults = faults::ESTOP);
-    for cmd in [OperatorCommand::Engage, OperatorCommand::Park, OperatorCommand::Engage] {
+    for cmd in [
+        OperatorCommand::Engage,
+        OperatorCommand::Park,
+        OperatorCommand::Engage,
+    ] {
         let out = rig.tick_with(|i, _| {
             i.link.faults = faults::ESTOP;
             i.operator = Some(cmd);

@@ -78,9 +78,7 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
             let (mut master, slave) =
                 serialport::TTYPort::pair().context("opening a pseudo-terminal pair")?;
             master.set_timeout(timeout)?;
-            let name = slave
-                .name()
-                .context("the pseudo-terminal has no path")?;
+            let name = slave.name().context("the pseudo-terminal has no path")?;
             announce(&name, &args)?;
             // `slave` stays open so the pty survives clients coming and going.
             SimServer::new(master, model, args.fault).run(&stop)?;

@@ -9,6 +9,9 @@
 //! [`faults::WATCHDOG`]) and drive faults on request. [`SimServer`] runs the
 //! model on a port and injects link faults ([`FaultPlan`]).
 
+// Three axes, indexed together across several arrays: index loops read best.
+#![allow(clippy::needless_range_loop)]
+
 use super::protocol::{self, faults, flags, CommandFrame, ControllerMode, Frame, StatusFrame};
 use super::{si_to_counts, ServoConfig};
 use crate::config::CabinetConfig;
@@ -272,7 +275,8 @@ impl SimController {
             self.velocity[i] = self.axes[i].velocity();
             let k = 1.0 - (-dt / self.cfg.lag_s.max(1e-6)).exp();
             self.measured[i] += (self.setpoint[i] - self.measured[i]) * k;
-            done &= (self.setpoint[i] - self.cfg.park[i]).abs() < 1e-6 && self.velocity[i].abs() < 1e-6;
+            done &=
+                (self.setpoint[i] - self.cfg.park[i]).abs() < 1e-6 && self.velocity[i].abs() < 1e-6;
         }
         if self.mode == ControllerMode::Parking && done {
             self.mode = ControllerMode::Parked;

@@ -29,6 +29,9 @@
 //!
 //! Pure: no I/O, no clock, no allocation; times come in as `now_s`.
 
+// Three axes, indexed together across several arrays: index loops read best.
+#![allow(clippy::needless_range_loop)]
+
 use super::link::LinkHealth;
 use super::protocol::flags;
 use super::ServoConfig;
@@ -390,9 +393,9 @@ impl Supervisor {
     fn arrived(&self) -> bool {
         !self.braking
             && (0..3).all(|i| {
-            (self.main[i].position() - self.goal[i]).abs() < 1e-9
-                && self.main[i].velocity().abs() < 1e-9
-        })
+                (self.main[i].position() - self.goal[i]).abs() < 1e-9
+                    && self.main[i].velocity().abs() < 1e-9
+            })
     }
 
     /// Runs one control tick at `now_s` (the runtime's monotonic clock, s).
