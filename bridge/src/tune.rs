@@ -24,9 +24,12 @@
 //! `e = 1` is the still seat; `e < 1` is better than not moving. A segment
 //! has onset content when `sqrt(mean ‖r‖²)` exceeds
 //! [`Objective::onset_threshold_mps2`]. The cost is the mean of `e` over
-//! those segments plus `false_cue_weight` times the fraction of their ticks
+//! those segments, plus `false_cue_weight` times the fraction of their ticks
 //! with a wrong-sign cue (both `|r|` and `|o|` above the threshold on an
-//! axis, with opposite signs).
+//! axis, with opposite signs), plus `unreachable_weight` times the fraction
+//! of all ticks on which the cueing planned a pose outside the workspace (a
+//! candidate that leans on the controller's edge projection is not a good
+//! one, however small its onset error).
 
 use crate::config::CabinetConfig;
 use crate::fdm::VehicleSample;
@@ -134,6 +137,9 @@ pub struct Objective {
     pub onset_threshold_mps2: f64,
     /// Weight of the wrong-sign cue fraction, dimensionless. Default 2.
     pub false_cue_weight: f64,
+    /// Weight of the fraction of ticks with an unreachable planned pose,
+    /// dimensionless. Default 10.
+    pub unreachable_weight: f64,
 }
 
 impl Default for Objective {
@@ -141,6 +147,7 @@ impl Default for Objective {
         Self {
             onset_threshold_mps2: 0.1,
             false_cue_weight: 2.0,
+            unreachable_weight: 10.0,
         }
     }
 }
@@ -163,6 +170,8 @@ pub struct Score {
     pub mean_relative_onset_error: f64,
     /// Fraction of onset-segment ticks with a wrong-sign cue.
     pub wrong_sign_fraction: f64,
+    /// Fraction of all ticks whose planned pose was out of reach.
+    pub unreachable_fraction: f64,
     /// Onset segments scored.
     pub segments: usize,
 }
@@ -211,6 +220,7 @@ pub fn score(
 ) -> Score {
     let mut ticks = Vec::new();
     let (mut sum_e, mut n_seg, mut wrong, mut n_ticks) = (0.0, 0usize, 0usize, 0usize);
+    let (mut unreachable, mut all_ticks) = (0usize, 0usize);
     for (f, r) in flights.iter().zip(refs) {
         if params.validate().is_err()
             || !run_roma(cabinet, params, f, &mut ticks)
@@ -220,9 +230,12 @@ pub fn score(
                 cost: f64::INFINITY,
                 mean_relative_onset_error: f64::NAN,
                 wrong_sign_fraction: f64::NAN,
+                unreachable_fraction: f64::NAN,
                 segments: 0,
             };
         }
+        unreachable += ticks.iter().filter(|t| t.out.ik_failed).count();
+        all_ticks += ticks.len();
         let nseg = ticks.iter().map(|t| t.segment).max().unwrap_or(0) as usize + 1;
         // Per segment: Σ‖o − r‖², Σ‖r‖², ticks, wrong-sign ticks.
         let mut acc = vec![[0.0f64; 4]; nseg];
@@ -254,10 +267,16 @@ pub fn score(
     } else {
         0.0
     };
+    let uf = if all_ticks > 0 {
+        unreachable as f64 / all_ticks as f64
+    } else {
+        0.0
+    };
     Score {
-        cost: mean_e + obj.false_cue_weight * wf,
+        cost: mean_e + obj.false_cue_weight * wf + obj.unreachable_weight * uf,
         mean_relative_onset_error: mean_e,
         wrong_sign_fraction: wf,
+        unreachable_fraction: uf,
         segments: n_seg,
     }
 }

@@ -105,15 +105,20 @@ pub fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         );
     })?;
     println!(
-        "start: cost {:.4} (relative onset error {:.3}, wrong-sign {:.4}) over {} onset segments",
+        "start: cost {:.4} (relative onset error {:.3}, wrong-sign {:.4}, unreachable {:.4}) over {} onset segments",
         r.start.cost,
         r.start.mean_relative_onset_error,
         r.start.wrong_sign_fraction,
+        r.start.unreachable_fraction,
         r.start.segments
     );
     println!(
-        "tuned: cost {:.4} (relative onset error {:.3}, wrong-sign {:.4}); {} evaluations",
-        r.tuned.cost, r.tuned.mean_relative_onset_error, r.tuned.wrong_sign_fraction, r.evaluations
+        "tuned: cost {:.4} (relative onset error {:.3}, wrong-sign {:.4}, unreachable {:.4}); {} evaluations",
+        r.tuned.cost,
+        r.tuned.mean_relative_onset_error,
+        r.tuned.wrong_sign_fraction,
+        r.tuned.unreachable_fraction,
+        r.evaluations
     );
     for (name, v) in values(&r.params) {
         println!("  {name} = {v}");
