@@ -404,11 +404,22 @@ proptest::proptest! {
 fn servo_sim_command_serves_a_pty_and_exits_cleanly_on_sigint() {
     use std::io::BufRead;
     use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
-        .args(["servo-sim", "--print-pty"])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    /// Kills the child if the test fails before it is stopped.
+    struct Guard(std::process::Child);
+    impl Drop for Guard {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut guard = Guard(
+        Command::new(env!("CARGO_BIN_EXE_bridge"))
+            .args(["servo-sim", "--print-pty"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let child = &mut guard.0;
     let mut line = String::new();
     std::io::BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut line)
