@@ -217,19 +217,58 @@ impl CabinetConfig {
         Self::from_toml(&text, path)
     }
 
-    /// Parses and validates TOML text; `path` names it in errors.
+    /// Parses and validates TOML text; `path` names it in errors. A
+    /// `[servo]` table (the cabinet runtime's port and thresholds) is
+    /// validated too; [`CabinetConfig::from_toml_with_servo`] returns it.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        let cfg: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        cfg.validate()?;
-        Ok(cfg)
+        Self::from_toml_with_servo(text, path).map(|(c, _)| c)
     }
 
-    /// The built-in default, as TOML.
+    /// Reads a cabinet file with its `[servo]` table (defaults when absent).
+    pub fn from_file_with_servo(
+        path: &Path,
+    ) -> Result<(Self, crate::servo::ServoConfig), ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_with_servo(&text, path)
+    }
+
+    /// Parses and validates TOML text with its `[servo]` table.
+    pub fn from_toml_with_servo(
+        text: &str,
+        path: &Path,
+    ) -> Result<(Self, crate::servo::ServoConfig), ConfigError> {
+        let parse = |e: toml::de::Error| ConfigError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(parse)?;
+        let servo: crate::servo::ServoConfig = match table.remove("servo") {
+            Some(v) => v
+                .try_into()
+                .map_err(|e: toml::de::Error| ConfigError::Parse {
+                    path: path.to_path_buf(),
+                    message: format!("[servo]: {e}"),
+                })?,
+            None => Default::default(),
+        };
+        let cfg: Self = toml::Value::Table(table).try_into().map_err(parse)?;
+        cfg.validate()?;
+        servo.validate(&cfg)?;
+        Ok((cfg, servo))
+    }
+
+    /// The built-in default, as TOML (with the default `[servo]` table).
     pub fn default_toml() -> String {
-        toml::to_string_pretty(&Self::default()).expect("the default serialises")
+        let mut t = toml::Table::try_from(Self::default()).expect("the default serialises");
+        t.insert(
+            "servo".into(),
+            toml::Value::try_from(crate::servo::ServoConfig::default())
+                .expect("the servo default serialises"),
+        );
+        toml::to_string_pretty(&t).expect("the default serialises")
     }
 
     /// The hard geometry (the real stops).

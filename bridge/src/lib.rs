@@ -9,6 +9,7 @@ pub mod logging;
 pub mod pipeline;
 pub mod plot;
 pub mod report;
+pub mod runtime;
 pub mod script;
 pub mod servo;
 pub mod tick;

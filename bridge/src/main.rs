@@ -32,6 +32,8 @@ enum Command {
     Config(cmd::config::ConfigArgs),
     /// Tune an aircraft's motion profile with the GA on its scripted flights.
     Tune(cmd::tune::TuneArgs),
+    /// The cabinet runtime: fly in real time and drive the seat over a serial port.
+    Run(cmd::run::RunArgs),
     /// Optimise the platform geometry (spread angle and more) with the GA.
     Design(cmd::design::DesignArgs),
     /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Cue(args) => cmd::cue::run_cue(args),
         Command::Config(args) => cmd::config::run_config(args),
         Command::Tune(args) => cmd::tune::run_tune(args),
+        Command::Run(args) => cmd::run::run_cabinet(args),
         Command::Design(args) => cmd::design::run_design(args),
         Command::Workspace(args) => cmd::design::run_workspace(args),
         Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),

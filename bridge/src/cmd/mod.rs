@@ -6,5 +6,6 @@ pub mod cue;
 pub mod design;
 pub mod fly;
 pub mod report;
+pub mod run;
 pub mod servo_sim;
 pub mod tune;

@@ -1,0 +1,228 @@
+//! `bridge run` end to end against the virtual controller on a real
+//! pseudo-terminal: a timed run, SIGINT mid-run, and the refusals before any
+//! motion. Waits are loops with generous deadlines that only bound a hung
+//! test; nothing asserts on durations.
+
+mod common;
+
+use bridge::config::CabinetConfig;
+use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
+use bridge::servo::ServoConfig;
+use serialport::{SerialPort, TTYPort};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+const PATIENCE: Duration = Duration::from_secs(60);
+
+struct Sim {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<SimController>>,
+    path: String,
+    _slave: TTYPort,
+}
+
+impl Sim {
+    fn start() -> Self {
+        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
+        master.set_timeout(Duration::from_millis(2)).unwrap();
+        let path = slave.name().expect("the pty has a path");
+        let model = SimController::new(SimConfig::from_cabinet(
+            &CabinetConfig::default(),
+            &ServoConfig::default(),
+        ))
+        .unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let handle = std::thread::spawn(move || {
+            let mut server = SimServer::new(master, model, FaultPlan::default());
+            server.run(&s).unwrap();
+            server.model().clone()
+        });
+        Self {
+            stop,
+            handle: Some(handle),
+            path,
+            _slave: slave,
+        }
+    }
+
+    fn finish(mut self) -> SimController {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.take().unwrap().join().unwrap()
+    }
+}
+
+fn bridge_run(args: &[&str], out: &std::path::Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_bridge"))
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn wait(mut child: Child) -> (i32, String, String) {
+    let t = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let out = child.wait_with_output().unwrap();
+            return (
+                status.code().unwrap_or(-1),
+                String::from_utf8_lossy(&out.stdout).into_owned(),
+                String::from_utf8_lossy(&out.stderr).into_owned(),
+            );
+        }
+        if t.elapsed() > PATIENCE {
+            let _ = child.kill();
+            panic!("bridge run did not end");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn park_setpoint() -> [f64; 3] {
+    SimConfig::from_cabinet(&CabinetConfig::default(), &ServoConfig::default()).park
+}
+
+#[test]
+fn a_timed_run_engages_flies_and_parks() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--duration",
+            "2",
+        ],
+        out.path(),
+    );
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
+    for state in ["Engaging", "Running", "Parking", "Parked"] {
+        assert!(
+            log.contains(&format!("state {state}")),
+            "{state} missing from the log:\n{log}"
+        );
+    }
+    assert!(stdout.contains("ended Parked"), "{stdout}");
+    let model = sim.finish();
+    let park = park_setpoint();
+    // At the park pose, within 500 counts (0.25 mm of slider travel): once
+    // parked the drives are released, and the virtual controller's axes
+    // brake to rest where their first-order lag had them (the supervisor
+    // does not yet wait for the measured pose before releasing them).
+    let sp = model.measured();
+    for ax in 0..3 {
+        assert!(
+            (sp[ax] - park[ax]).abs() < 500.0,
+            "axis {ax} setpoint {} counts, park {}",
+            sp[ax],
+            park[ax]
+        );
+    }
+}
+
+#[test]
+fn sigint_mid_run_parks_then_exits_zero() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    let log_path = out.path().join("run.log");
+    let t = Instant::now();
+    while !std::fs::read_to_string(&log_path).is_ok_and(|l| l.contains("state Running")) {
+        assert!(t.elapsed() < PATIENCE, "never reached Running");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    assert!(log.contains("state Parking (Shutdown)"), "{log}");
+    assert!(log.contains("state Parked (Shutdown)"), "{log}");
+    let model = sim.finish();
+    let park = park_setpoint();
+    assert!(
+        (model.measured()[0] - park[0]).abs() < 500.0,
+        "setpoint {:?} measured {:?} mode {:?} park {park:?}",
+        model.setpoint(),
+        model.measured(),
+        model.mode()
+    );
+}
+
+#[test]
+fn a_missing_port_is_named_and_nothing_runs() {
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[script.to_str().unwrap(), "--port", "/dev/no-such-servo"],
+        out.path(),
+    );
+    let (code, _, stderr) = wait(child);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("/dev/no-such-servo") && stderr.contains("stays parked"),
+        "{stderr}"
+    );
+    assert!(!out.path().join("run.log").exists());
+}
+
+#[test]
+fn a_missing_script_keeps_the_seat_parked() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let child = bridge_run(&["/no/such/flight.xml", "--port", &sim.path], out.path());
+    let (code, _, stderr) = wait(child);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("/no/such/flight.xml") && stderr.contains("stays parked"),
+        "{stderr}"
+    );
+    let model = sim.finish();
+    assert_eq!(
+        model.mode(),
+        bridge::servo::protocol::ControllerMode::Idle,
+        "no frame ever reached it"
+    );
+}
+
+#[test]
+fn a_bad_config_is_refused_before_the_port_opens() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let cfg = out.path().join("cab.toml");
+    std::fs::write(&cfg, "[servo]\nmax_unacked = 0\n").unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--config",
+            cfg.to_str().unwrap(),
+        ],
+        out.path(),
+    );
+    let (code, _, stderr) = wait(child);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("servo.max_unacked"), "{stderr}");
+    assert_eq!(
+        sim.finish().mode(),
+        bridge::servo::protocol::ControllerMode::Idle
+    );
+}
