@@ -121,8 +121,12 @@ fn onset_errors_per_segment_match_the_golden_values() {
             std::fs::write(&file, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
             continue;
         }
-        let text = std::fs::read_to_string(&file)
-            .unwrap_or_else(|e| panic!("{}: {e} (create it with XMOTION_UPDATE_GOLDEN=1)", file.display()));
+        let text = std::fs::read_to_string(&file).unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (create it with XMOTION_UPDATE_GOLDEN=1)",
+                file.display()
+            )
+        });
         let want: Value = serde_json::from_str(&text).unwrap();
         compare(script, &got, &want, &mut errors);
     }
@@ -157,14 +161,17 @@ fn the_report_states_the_comparison_truthfully() {
                 };
                 let better = err("roma") < err("clwf") && err("roma") < err("still");
                 let said_better = r.findings.iter().any(|f| {
-                    f.contains(&format!("Segment \"{}\", onset {axis}: ROMA's error is below", s.name))
+                    f.contains(&format!(
+                        "Segment \"{}\", onset {axis}: ROMA's error is below",
+                        s.name
+                    ))
                 });
-                let said_worse = r
-                    .findings
-                    .iter()
-                    .any(|f| f.starts_with("ROMA no better") && f.contains(&format!("\"{}\", onset {axis}", s.name)));
+                let said_worse = r.findings.iter().any(|f| {
+                    f.starts_with("ROMA no better")
+                        && f.contains(&format!("\"{}\", onset {axis}", s.name))
+                });
                 assert!(
-                    said_better == better && said_worse == !better,
+                    said_better == better && said_worse != better,
                     "{script}, segment {:?} onset {axis}: ROMA {} CLWF {} still {}; report said better={said_better} worse={said_worse}",
                     s.name,
                     err("roma"),
@@ -183,8 +190,17 @@ fn the_report_states_the_comparison_truthfully() {
 fn tuned_roma_beats_clwf_on_the_f16_sequence() {
     let r = report("f16_aerobatics");
     let w = &r.whole_flight;
-    let seat = |n: &str| w.seats.iter().find(|m| m.seat == n).unwrap().onset_rms_error_demand_mps2;
+    let seat = |n: &str| {
+        w.seats
+            .iter()
+            .find(|m| m.seat == n)
+            .unwrap()
+            .onset_rms_error_demand_mps2
+    };
     let (roma, clwf) = (seat("roma"), seat("clwf"));
-    assert!(roma.x < clwf.x && roma.y < clwf.y, "ROMA {roma:?} vs CLWF {clwf:?}");
+    assert!(
+        roma.x < clwf.x && roma.y < clwf.y,
+        "ROMA {roma:?} vs CLWF {clwf:?}"
+    );
     assert_eq!(r.violations_total, 0);
 }

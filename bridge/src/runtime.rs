@@ -324,11 +324,8 @@ fn control_loop(
         interval_jitter = interval_jitter.max(late);
 
         // The newest vehicle sample, and the link's news.
-        loop {
-            match io.samples.try_recv() {
-                Ok(x) => latest = Some(x),
-                Err(TryRecvError::Empty) | Err(TryRecvError::Disconnected) => break,
-            }
+        while let Ok(x) = io.samples.try_recv() {
+            latest = Some(x);
         }
         let mut health = LinkHealth {
             acks_expected: last_health.acks_expected,
@@ -385,9 +382,8 @@ fn control_loop(
         let out = supervisor.tick(now_s, &input);
         missed = out.missed_deadlines;
         if let Some(prev) = prev_pos {
-            for ax in 0..3 {
-                max_step_frac =
-                    max_step_frac.max((out.position[ax] - prev[ax]).abs() / s.limits[ax]);
+            for ((p, q), lim) in out.position.iter().zip(prev).zip(s.limits) {
+                max_step_frac = max_step_frac.max((p - q).abs() / lim);
             }
         }
         prev_pos = Some(out.position);
