@@ -119,7 +119,14 @@ fn config_print_default_is_a_valid_config() {
         "{}",
         String::from_utf8_lossy(&check.stderr)
     );
-    assert_eq!(check.stdout, out.stdout, "the default round-trips");
+    let parse =
+        |b: &[u8]| -> toml::Value { toml::from_str(std::str::from_utf8(b).unwrap()).unwrap() };
+    assert_eq!(
+        parse(&check.stdout),
+        parse(&out.stdout),
+        "the default round-trips"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("[servo]"));
 }
 
 #[test]

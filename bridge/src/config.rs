@@ -262,13 +262,17 @@ impl CabinetConfig {
 
     /// The built-in default, as TOML (with the default `[servo]` table).
     pub fn default_toml() -> String {
-        let mut t = toml::Table::try_from(Self::default()).expect("the default serialises");
+        Self::default().to_toml_with_servo(&Default::default())
+    }
+
+    /// This cabinet and a `[servo]` table as one TOML file.
+    pub fn to_toml_with_servo(&self, servo: &crate::servo::ServoConfig) -> String {
+        let mut t = toml::Table::try_from(self).expect("a cabinet serialises");
         t.insert(
             "servo".into(),
-            toml::Value::try_from(crate::servo::ServoConfig::default())
-                .expect("the servo default serialises"),
+            toml::Value::try_from(servo).expect("a servo table serialises"),
         );
-        toml::to_string_pretty(&t).expect("the default serialises")
+        toml::to_string_pretty(&t).expect("a cabinet serialises")
     }
 
     /// The hard geometry (the real stops).

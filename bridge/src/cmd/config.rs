@@ -19,8 +19,8 @@ pub struct ConfigArgs {
 /// Runs `bridge config`.
 pub fn run_config(args: ConfigArgs) -> anyhow::Result<()> {
     if let Some(path) = args.check {
-        let c = CabinetConfig::from_file(&path)?;
-        print!("{}", toml::to_string_pretty(&c)?);
+        let (c, servo) = CabinetConfig::from_file_with_servo(&path)?;
+        print!("{}", c.to_toml_with_servo(&servo));
         eprintln!("{}: valid", path.display());
         return Ok(());
     }
