@@ -318,6 +318,18 @@ impl CabinetConfig {
         })
     }
 
+    /// The motor command of the home (neutral) pose on the soft seat:
+    /// slider positions (m) and turntable angle (rad).
+    pub fn home_command(&self) -> Result<cueing::kinematics::MotorCommand, ConfigError> {
+        self.soft_seat()?
+            .inverse(&cueing::EulerPose::HOME)
+            .map_err(|e| ConfigError::Invalid {
+                field: "platform".into(),
+                value: f64::NAN,
+                limit: format!("home is not reachable: {e}"),
+            })
+    }
+
     /// Limits of the three limiter axes `[slider 1, slider 2, turntable]`
     /// (m, m, rad), on the soft stroke.
     pub fn axis_limits(&self) -> [AxisLimits; 3] {

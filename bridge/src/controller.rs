@@ -70,13 +70,7 @@ impl Controller {
             limit: e.to_string(),
         })?;
         let seat = config.soft_seat()?;
-        let home = seat
-            .inverse(&EulerPose::HOME)
-            .map_err(|e| ConfigError::Invalid {
-                field: "platform".into(),
-                value: f64::NAN,
-                limit: format!("home is not reachable: {e}"),
-            })?;
+        let home = config.home_command()?;
         let period = params.period_s;
         let lims = config.axis_limits();
         let start = [home.p1, home.p2, home.turntable];

@@ -36,7 +36,6 @@ use super::link::LinkHealth;
 use super::protocol::flags;
 use super::ServoConfig;
 use crate::config::{CabinetConfig, ConfigError};
-use cueing::frames::EulerPose;
 use cueing::limiter::{AxisLimiter, AxisLimits};
 
 /// The supervisor's state.
@@ -209,14 +208,7 @@ impl SupervisorConfig {
     pub fn new(cabinet: &CabinetConfig, servo: &ServoConfig) -> Result<Self, ConfigError> {
         cabinet.validate()?;
         servo.validate(cabinet)?;
-        let seat = cabinet.soft_seat()?;
-        let home = seat
-            .inverse(&EulerPose::HOME)
-            .map_err(|e| ConfigError::Invalid {
-                field: "platform".into(),
-                value: f64::NAN,
-                limit: format!("home is not reachable: {e}"),
-            })?;
+        let home = cabinet.home_command()?;
         let limits = cabinet.axis_limits();
         let park_slider = servo.park_slider_m.unwrap_or(limits[0].min);
         let park_tt = 0.0_f64.clamp(limits[2].min, limits[2].max);
