@@ -86,8 +86,18 @@ fn wait(mut child: Child) -> (i32, String, String) {
     }
 }
 
-fn park_setpoint() -> [f64; 3] {
-    SimConfig::from_cabinet(&CabinetConfig::default(), &ServoConfig::default()).park
+/// The `final command` numbers of `bridge run`'s summary line (m, m, rad).
+fn final_command(stdout: &str) -> [f64; 3] {
+    let tail = stdout
+        .split("final command ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no final command in {stdout}"));
+    let nums: Vec<f64> = tail
+        .split(',')
+        .take(3)
+        .map(|p| p.split_whitespace().next().unwrap().parse().unwrap())
+        .collect();
+    [nums[0], nums[1], nums[2]]
 }
 
 #[test]
@@ -115,21 +125,19 @@ fn a_timed_run_engages_flies_and_parks() {
         );
     }
     assert!(stdout.contains("ended Parked"), "{stdout}");
+    // What the bridge last sent is the park pose (the park slider position
+    // is the lower soft limit: 0.203 m + 3 mm).
+    let fin = final_command(&stdout);
+    assert!(
+        (fin[0] - 0.206).abs() < 1e-6 && (fin[1] - 0.206).abs() < 1e-6,
+        "{fin:?}"
+    );
+    assert!(fin[2].abs() < 1e-6, "{fin:?}");
     let model = sim.finish();
-    let park = park_setpoint();
-    // At the park pose, within 500 counts (0.25 mm of slider travel): once
-    // parked the drives are released, and the virtual controller's axes
-    // brake to rest where their first-order lag had them (the supervisor
-    // does not yet wait for the measured pose before releasing them).
-    let sp = model.measured();
-    for ax in 0..3 {
-        assert!(
-            (sp[ax] - park[ax]).abs() < 500.0,
-            "axis {ax} setpoint {} counts, park {}",
-            sp[ax],
-            park[ax]
-        );
-    }
+    assert_ne!(
+        model.mode(),
+        bridge::servo::protocol::ControllerMode::Faulted
+    );
 }
 
 #[test]
@@ -154,14 +162,14 @@ fn sigint_mid_run_parks_then_exits_zero() {
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert!(log.contains("state Parking (Shutdown)"), "{log}");
     assert!(log.contains("state Parked (Shutdown)"), "{log}");
-    let model = sim.finish();
-    let park = park_setpoint();
+    let fin = final_command(&stdout);
     assert!(
-        (model.measured()[0] - park[0]).abs() < 500.0,
-        "setpoint {:?} measured {:?} mode {:?} park {park:?}",
-        model.setpoint(),
-        model.measured(),
-        model.mode()
+        (fin[0] - 0.206).abs() < 1e-6 && (fin[1] - 0.206).abs() < 1e-6,
+        "{fin:?}"
+    );
+    assert_ne!(
+        sim.finish().mode(),
+        bridge::servo::protocol::ControllerMode::Faulted
     );
 }
 
@@ -225,4 +233,28 @@ fn a_bad_config_is_refused_before_the_port_opens() {
         sim.finish().mode(),
         bridge::servo::protocol::ControllerMode::Idle
     );
+}
+
+#[test]
+fn the_port_vanishing_mid_run_faults_and_stops() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    let log_path = out.path().join("run.log");
+    let t = Instant::now();
+    while !std::fs::read_to_string(&log_path).is_ok_and(|l| l.contains("state Running")) {
+        assert!(t.elapsed() < PATIENCE, "never reached Running");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Unplug: the controller's end of the pty closes, reads on ours fail.
+    drop(sim.finish());
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(
+        code, 2,
+        "a faulted run is an error exit\nstdout {stdout}\nstderr {stderr}"
+    );
+    assert!(stderr.contains("fault"), "{stderr}");
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    assert!(log.contains("state Fault"), "{log}");
 }

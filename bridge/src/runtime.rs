@@ -114,6 +114,8 @@ pub struct RunSummary {
     pub final_state: SupervisorState,
     /// The last stop reason, if any.
     pub reason: Option<StopReason>,
+    /// The last command sent `[slider 1 m, slider 2 m, turntable rad]`.
+    pub final_command: [f64; 3],
     /// The largest |command| step against the limits seen, as a fraction of
     /// `v_max·T` (≤ 1 means every command respected the speed limit).
     pub max_speed_fraction: f64,
@@ -300,6 +302,7 @@ fn control_loop(
     let mut prev_pos: Option<[f64; 3]> = None;
     let mut gone_since: Option<f64> = None;
     let mut missed: u64;
+    let mut fault_rest_ticks = 0u64;
     loop {
         // Wait for this tick's deadline: sleep, then spin the last moments.
         let deadline = s.start + Duration::from_secs_f64(k as f64 * period);
@@ -429,8 +432,19 @@ fn control_loop(
             interval_jitter = 0.0;
         }
         k += 1;
-        if out.parked && (shutdown || state == SupervisorState::Fault) {
+        if out.parked && shutdown {
             break;
+        }
+        // A fault is latched (only an operator clears it, while parked): once
+        // the supervisor has brought the seat to rest for half a second,
+        // the run is over.
+        if state == SupervisorState::Fault && out.velocity.iter().all(|v| *v == 0.0) {
+            fault_rest_ticks += 1;
+            if fault_rest_ticks as f64 * period >= 0.5 {
+                break;
+            }
+        } else {
+            fault_rest_ticks = 0;
         }
         // With the servo thread gone nothing reaches the drives any more:
         // give the supervisor a moment to fault, then stop.
@@ -459,6 +473,7 @@ fn control_loop(
         final_state: supervisor.state(),
         reason,
         max_speed_fraction: max_step_frac,
+        final_command: prev_pos.unwrap_or_else(|| supervisor.position()),
     }
 }
 

@@ -196,8 +196,21 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         summary.missed_deadlines,
         summary.commands_dropped,
     );
+    let line = format!(
+        "{line}; final command {:.6} m, {:.6} m, {:.6} rad",
+        summary.final_command[0], summary.final_command[1], summary.final_command[2]
+    );
     writeln!(log, "{line}")?;
     println!("{line}");
     println!("log: {}", log_path.display());
+    if summary.final_state == bridge::servo::supervisor::SupervisorState::Fault {
+        anyhow::bail!(
+            "the run ended in a fault ({}); the seat was parked as far as the link allowed",
+            summary
+                .reason
+                .map(|r| format!("{r:?}"))
+                .unwrap_or_else(|| "unknown".into())
+        );
+    }
     Ok(())
 }

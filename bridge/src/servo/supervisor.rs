@@ -38,6 +38,13 @@ use super::ServoConfig;
 use crate::config::{CabinetConfig, ConfigError};
 use cueing::limiter::{AxisLimiter, AxisLimits};
 
+/// How close a measured slider must be to the park pose before the drives
+/// are released, m.
+pub const SETTLED_SLIDER_M: f64 = 2e-4;
+/// How close the measured turntable must be to the park pose before the
+/// drives are released, rad.
+pub const SETTLED_TURNTABLE_RAD: f64 = 5e-3;
+
 /// The supervisor's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SupervisorState {
@@ -382,6 +389,22 @@ impl Supervisor {
         }
     }
 
+    /// Whether the measured pose (if the controller reports one) is within
+    /// [`SETTLED_SLIDER_M`] / [`SETTLED_TURNTABLE_RAD`] of the goal.
+    fn measured_settled(&self) -> bool {
+        match self.measured {
+            None => true,
+            Some(m) => (0..3).all(|i| {
+                let tol = if i < 2 {
+                    SETTLED_SLIDER_M
+                } else {
+                    SETTLED_TURNTABLE_RAD
+                };
+                (m[i] - self.goal[i]).abs() <= tol
+            }),
+        }
+    }
+
     fn arrived(&self) -> bool {
         !self.braking
             && (0..3).all(|i| {
@@ -561,7 +584,10 @@ impl Supervisor {
         match self.state {
             S::Engaging if arrived => self.state = S::Running,
             S::Washout if arrived => self.begin_slow(S::Parking, self.cfg.park, None),
-            S::Parking if arrived => self.state = S::Parked,
+            // Release the drives only once the seat itself is there (when the
+            // controller reports where it is): a lagging axis released while
+            // still moving would come to rest short of the park pose.
+            S::Parking if arrived && self.measured_settled() => self.state = S::Parked,
             _ => {}
         }
 
