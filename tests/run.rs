@@ -248,7 +248,7 @@ fn the_port_vanishing_mid_run_faults_and_stops() {
         std::thread::sleep(Duration::from_millis(20));
     }
     // Unplug: the controller's end of the pty closes, reads on ours fail.
-    drop(sim.finish());
+    let _ = sim.finish();
     let (code, stdout, stderr) = wait(child);
     assert_eq!(
         code, 2,
