@@ -57,6 +57,64 @@ pub enum PipelineError {
     Thread(&'static str),
 }
 
+/// A fixed-capacity batch of values sent through a channel as one message.
+///
+/// Handing over samples one by one costs the sender a wake-up of the
+/// receiver per message (a futex call each), which on a headless flight
+/// came to more than half of JSBSim's own stepping time; batches make that a
+/// few hundred calls per flight. Fixed arrays: no allocation.
+#[derive(Debug, Clone, Copy)]
+pub struct Batch<T: Copy, const N: usize> {
+    len: usize,
+    items: [T; N],
+}
+
+impl<T: Copy + Default, const N: usize> Batch<T, N> {
+    /// An empty batch.
+    pub fn new() -> Self {
+        Self {
+            len: 0,
+            items: [T::default(); N],
+        }
+    }
+}
+
+impl<T: Copy + Default, const N: usize> Default for Batch<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Copy, const N: usize> Batch<T, N> {
+    /// Adds a value; returns whether the batch is now full.
+    #[inline]
+    pub fn push(&mut self, v: T) -> bool {
+        self.items[self.len] = v;
+        self.len += 1;
+        self.len == N
+    }
+
+    /// The values in order.
+    pub fn items(&self) -> &[T] {
+        &self.items[..self.len]
+    }
+
+    /// Whether it holds nothing.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Empties it.
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+}
+
+/// Samples per message from the dynamics thread.
+const SAMPLE_BATCH: usize = 64;
+/// Tick records per message from the cueing thread.
+const TICK_BATCH: usize = 32;
+
 /// Resamples a stream of vehicle samples onto control ticks `t_k = t_0 + k·T`.
 ///
 /// Each tick takes the linear interpolation of the two samples around it
@@ -263,9 +321,9 @@ pub fn run(
         .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
             "the script ended before its first step".into(),
         ))))?;
-    let (sample_tx, sample_rx) = bounded::<VehicleSample>(4096);
-    let (trace_tx, trace_rx) = bounded::<VehicleSample>(4096);
-    let (tick_tx, tick_rx) = bounded::<TickRecord>(8192);
+    let (sample_tx, sample_rx) = bounded::<Batch<VehicleSample, SAMPLE_BATCH>>(64);
+    let (trace_tx, trace_rx) = bounded::<Batch<VehicleSample, SAMPLE_BATCH>>(64);
+    let (tick_tx, tick_rx) = bounded::<Batch<TickRecord, TICK_BATCH>>(64);
 
     let mut ticks = Vec::with_capacity(
         (script.end_s / options.cabinet.cueing.period_s) as usize * options.algorithms.len() + 16,
@@ -275,12 +333,21 @@ pub fn run(
     let (dyn_result, cue_result) = std::thread::scope(|scope| -> Result<_, PipelineError> {
         let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, first, &sample_tx, &trace_tx));
         let cue = scope.spawn(move || {
-            for s in sample_rx.iter() {
-                cueing.push(&s, |r| {
-                    // The output thread only stops receiving on an error,
-                    // after which nothing more matters.
-                    let _ = tick_tx.send(r);
-                });
+            let mut out = Batch::<TickRecord, TICK_BATCH>::new();
+            for batch in sample_rx.iter() {
+                for s in batch.items() {
+                    cueing.push(s, |r| {
+                        if out.push(r) {
+                            // The output thread only stops receiving on an
+                            // error, after which nothing more matters.
+                            let _ = tick_tx.send(out);
+                            out.clear();
+                        }
+                    });
+                }
+            }
+            if !out.is_empty() {
+                let _ = tick_tx.send(out);
             }
         });
         let write_result = output_loop(
@@ -323,28 +390,30 @@ pub fn run(
 fn dynamics_loop(
     fdm: &mut Fdm,
     first: VehicleSample,
-    to_cueing: &crossbeam_channel::Sender<VehicleSample>,
-    to_trace: &crossbeam_channel::Sender<VehicleSample>,
+    to_cueing: &crossbeam_channel::Sender<Batch<VehicleSample, SAMPLE_BATCH>>,
+    to_trace: &crossbeam_channel::Sender<Batch<VehicleSample, SAMPLE_BATCH>>,
 ) -> Result<(), PipelineError> {
-    let mut s = first;
-    loop {
+    let mut batch = Batch::new();
+    let mut next = Some(first);
+    while let Some(s) = next {
         if !s.is_finite() {
             return Err(FlyError::NonFinite { t_s: s.t_s }.into());
         }
-        if to_trace.send(s).is_err() || to_cueing.send(s).is_err() {
-            return Ok(()); // the output stage stopped (it reports why)
-        }
-        match fdm.step()? {
-            Some(next) => s = next,
-            None => return Ok(()),
+        next = fdm.step()?;
+        if batch.push(s) || next.is_none() {
+            if to_trace.send(batch).is_err() || to_cueing.send(batch).is_err() {
+                return Ok(()); // the output stage stopped (it reports why)
+            }
+            batch.clear();
         }
     }
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]
 fn output_loop<W: std::io::Write, X: std::io::Write>(
-    trace_rx: &Receiver<VehicleSample>,
-    tick_rx: &Receiver<TickRecord>,
+    trace_rx: &Receiver<Batch<VehicleSample, SAMPLE_BATCH>>,
+    tick_rx: &Receiver<Batch<TickRecord, TICK_BATCH>>,
     vehicle: &mut VehicleCsvWriter<W>,
     ticks_w: &mut TicksCsvWriter<X>,
     ticks: &mut Vec<TickRecord>,
@@ -358,20 +427,24 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
     while trace_open || ticks_open {
         select! {
             recv(trace_rx) -> msg => match msg {
-                Ok(s) => {
-                    vehicle.write(&s).map_err(|source| PipelineError::Io { path: paths.0.clone(), source })?;
-                    *samples += 1;
-                    *last_t = s.t_s;
-                    if *samples % 4096 == 0 {
-                        progress(s.t_s);
+                Ok(batch) => {
+                    for s in batch.items() {
+                        vehicle.write(s).map_err(|source| PipelineError::Io { path: paths.0.clone(), source })?;
+                        *samples += 1;
+                        *last_t = s.t_s;
+                        if *samples % 4096 == 0 {
+                            progress(s.t_s);
+                        }
                     }
                 }
                 Err(_) => trace_open = false,
             },
             recv(tick_rx) -> msg => match msg {
-                Ok(r) => {
-                    ticks_w.write(&r).map_err(|source| PipelineError::Io { path: paths.1.clone(), source })?;
-                    ticks.push(r);
+                Ok(batch) => {
+                    for r in batch.items() {
+                        ticks_w.write(r).map_err(|source| PipelineError::Io { path: paths.1.clone(), source })?;
+                        ticks.push(*r);
+                    }
                 }
                 Err(_) => ticks_open = false,
             },

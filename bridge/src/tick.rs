@@ -32,7 +32,7 @@ use cueing::Algorithm;
 use std::io::{self, Write};
 
 /// One control tick of one algorithm, as the pipeline records it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TickRecord {
     /// What the controller produced.
     pub out: TickOut,
