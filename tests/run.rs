@@ -86,6 +86,15 @@ fn wait(mut child: Child) -> (i32, String, String) {
     }
 }
 
+/// Waits until the session log says the seat is running.
+fn wait_for_running(log_path: &std::path::Path) {
+    let t = Instant::now();
+    while !std::fs::read_to_string(log_path).is_ok_and(|l| l.contains("state Running")) {
+        assert!(t.elapsed() < PATIENCE, "never reached Running");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// The `final command` numbers of `bridge run`'s summary line (m, m, rad).
 fn final_command(stdout: &str) -> [f64; 3] {
     let tail = stdout
@@ -147,11 +156,7 @@ fn sigint_mid_run_parks_then_exits_zero() {
     let script = common::script("c172x_turns.xml");
     let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
     let log_path = out.path().join("run.log");
-    let t = Instant::now();
-    while !std::fs::read_to_string(&log_path).is_ok_and(|l| l.contains("state Running")) {
-        assert!(t.elapsed() < PATIENCE, "never reached Running");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_running(&log_path);
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -242,11 +247,7 @@ fn the_port_vanishing_mid_run_faults_and_stops() {
     let script = common::script("c172x_turns.xml");
     let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
     let log_path = out.path().join("run.log");
-    let t = Instant::now();
-    while !std::fs::read_to_string(&log_path).is_ok_and(|l| l.contains("state Running")) {
-        assert!(t.elapsed() < PATIENCE, "never reached Running");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_running(&log_path);
     // Unplug: the controller's end of the pty closes, reads on ours fail.
     let _ = sim.finish();
     let (code, stdout, stderr) = wait(child);

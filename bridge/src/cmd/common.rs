@@ -9,6 +9,24 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
+/// The cabinet, cueing and profile options `bridge fly` and `bridge cue` share.
+#[derive(Debug, clap::Args)]
+pub struct CueingArgs {
+    /// Cabinet configuration (TOML; see `bridge config --print-default`).
+    /// Default: the built-in Table 1 X-360 cabinet.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+
+    /// Which cueing to run.
+    #[arg(long, value_enum, default_value = "both")]
+    pub cueing: CueingChoice,
+
+    /// Folder of aircraft motion profiles (NAME.toml). Default: aircraft/
+    /// beside the script's folder, else ./aircraft.
+    #[arg(long)]
+    pub aircraft_dir: Option<PathBuf>,
+}
+
 /// Which cueing runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum CueingChoice {

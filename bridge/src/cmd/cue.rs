@@ -1,6 +1,6 @@
 //! `bridge cue`: the cueing and report of `bridge fly` on a recorded trace.
 
-use super::common::{cabinet, profile_dir, with_profile, CueingChoice};
+use super::common::{cabinet, profile_dir, with_profile, CueingArgs};
 use anyhow::Context;
 use bridge::pipeline::run_trace;
 use bridge::script::ScriptInfo;
@@ -23,13 +23,8 @@ pub struct CueArgs {
     #[arg(long)]
     pub out: PathBuf,
 
-    /// Cabinet configuration (TOML). Default: the built-in cabinet.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-
-    /// Which cueing to run.
-    #[arg(long, value_enum, default_value = "both")]
-    pub cueing: CueingChoice,
+    #[command(flatten)]
+    pub cue: CueingArgs,
 
     /// The aircraft whose motion profile applies (aircraft/NAME.toml).
     /// Default: the script's aircraft if --script is given, else none.
@@ -39,11 +34,6 @@ pub struct CueArgs {
     /// The JSBSim script the trace came from, to name its segments.
     #[arg(long)]
     pub script: Option<PathBuf>,
-
-    /// Folder of aircraft motion profiles. Default: aircraft/ beside the
-    /// script's folder, else ./aircraft.
-    #[arg(long)]
-    pub aircraft_dir: Option<PathBuf>,
 }
 
 /// Runs `bridge cue`.
@@ -71,7 +61,7 @@ pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
             format!("segment {k}")
         });
     }
-    let base = cabinet(args.config.as_deref())?;
+    let base = cabinet(args.cue.config.as_deref())?;
     let aircraft = args
         .aircraft
         .clone()
@@ -79,19 +69,25 @@ pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
     let cab = if aircraft.is_empty() {
         base
     } else {
-        let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
+        let dir = profile_dir(args.cue.aircraft_dir.as_deref(), args.script.as_deref());
         with_profile(&base, &dir, &aircraft)?.0
     };
     if !aircraft.is_empty() {
         info.aircraft = aircraft;
     }
-    let result = run_trace(&samples, info, &cab, &args.cueing.algorithms(), &args.out)
-        .with_context(|| format!("cueing {}", args.input.display()))?;
+    let result = run_trace(
+        &samples,
+        info,
+        &cab,
+        &args.cue.cueing.algorithms(),
+        &args.out,
+    )
+    .with_context(|| format!("cueing {}", args.input.display()))?;
     println!(
         "cued {}: {} samples, {} control ticks at {} ms",
         args.input.display(),
         result.samples,
-        result.ticks.len() / args.cueing.algorithms().len(),
+        result.ticks.len() / args.cue.cueing.algorithms().len(),
         cab.cueing.period_s * 1e3
     );
     super::report::finish(&result, &cab, &args.out)?;

@@ -1,7 +1,7 @@
 //! `bridge fly`: fly a JSBSim script headless through the whole chain and
 //! write its trace, ticks and report.
 
-use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingChoice};
+use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingArgs};
 use anyhow::Context;
 use bridge::flight::FlyOptions;
 use bridge::pipeline::{run, PipelineOptions};
@@ -20,19 +20,8 @@ pub struct FlyArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
 
-    /// Cabinet configuration (TOML; see `bridge config --print-default`).
-    /// Default: the built-in Table 1 X-360 cabinet.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-
-    /// Which cueing to run.
-    #[arg(long, value_enum, default_value = "both")]
-    pub cueing: CueingChoice,
-
-    /// Folder of aircraft motion profiles (NAME.toml). Default: aircraft/
-    /// beside the script's folder, else ./aircraft.
-    #[arg(long)]
-    pub aircraft_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub cue: CueingArgs,
 
     /// JSBSim data root (aircraft/, engine/, systems/). Default: the data
     /// set built with jsbsim-sys, or $JSBSIM_ROOT.
@@ -65,13 +54,13 @@ pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
         anyhow::bail!("script not found: {}", args.script.display());
     }
     let info = ScriptInfo::read(&args.script)?;
-    let base = cabinet(args.config.as_deref())?;
-    let dir = profile_dir(args.aircraft_dir.as_deref(), Some(&args.script));
+    let base = cabinet(args.cue.config.as_deref())?;
+    let dir = profile_dir(args.cue.aircraft_dir.as_deref(), Some(&args.script));
     let (cab, profile) = with_profile(&base, &dir, &info.aircraft)?;
     let opts = PipelineOptions {
         fly,
         cabinet: cab,
-        algorithms: args.cueing.algorithms(),
+        algorithms: args.cue.cueing.algorithms(),
     };
     let bar = progress_bar(args.quiet, info.end_s);
     let result = run(&opts, |t| advance(&bar, t))
