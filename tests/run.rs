@@ -86,6 +86,27 @@ fn wait(mut child: Child) -> (i32, String, String) {
     }
 }
 
+/// Starts the virtual controller and `bridge run` on the turns script
+/// (no duration) and waits until the seat is running.
+fn start_running() -> (Sim, tempfile::TempDir, Child) {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    wait_for_running(&out.path().join("run.log"));
+    (sim, out, child)
+}
+
+/// Asserts the last command `bridge run` sent is the park pose: both
+/// sliders at the lower soft limit (0.203 m + 3 mm), turntable at 0 rad.
+fn assert_park_command(stdout: &str) {
+    let fin = final_command(stdout);
+    assert!(
+        (fin[0] - 0.206).abs() < 1e-6 && (fin[1] - 0.206).abs() < 1e-6 && fin[2].abs() < 1e-6,
+        "{fin:?}"
+    );
+}
+
 /// Waits until the session log says the seat is running.
 fn wait_for_running(log_path: &std::path::Path) {
     let t = Instant::now();
@@ -134,14 +155,7 @@ fn a_timed_run_engages_flies_and_parks() {
         );
     }
     assert!(stdout.contains("ended Parked"), "{stdout}");
-    // What the bridge last sent is the park pose (the park slider position
-    // is the lower soft limit: 0.203 m + 3 mm).
-    let fin = final_command(&stdout);
-    assert!(
-        (fin[0] - 0.206).abs() < 1e-6 && (fin[1] - 0.206).abs() < 1e-6,
-        "{fin:?}"
-    );
-    assert!(fin[2].abs() < 1e-6, "{fin:?}");
+    assert_park_command(&stdout);
     let model = sim.finish();
     assert_ne!(
         model.mode(),
@@ -151,12 +165,8 @@ fn a_timed_run_engages_flies_and_parks() {
 
 #[test]
 fn sigint_mid_run_parks_then_exits_zero() {
-    let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    let (sim, out, child) = start_running();
     let log_path = out.path().join("run.log");
-    wait_for_running(&log_path);
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -167,11 +177,7 @@ fn sigint_mid_run_parks_then_exits_zero() {
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert!(log.contains("state Parking (Shutdown)"), "{log}");
     assert!(log.contains("state Parked (Shutdown)"), "{log}");
-    let fin = final_command(&stdout);
-    assert!(
-        (fin[0] - 0.206).abs() < 1e-6 && (fin[1] - 0.206).abs() < 1e-6,
-        "{fin:?}"
-    );
+    assert_park_command(&stdout);
     assert_ne!(
         sim.finish().mode(),
         bridge::servo::protocol::ControllerMode::Faulted
@@ -242,12 +248,8 @@ fn a_bad_config_is_refused_before_the_port_opens() {
 
 #[test]
 fn the_port_vanishing_mid_run_faults_and_stops() {
-    let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    let (sim, out, child) = start_running();
     let log_path = out.path().join("run.log");
-    wait_for_running(&log_path);
     // Unplug: the controller's end of the pty closes, reads on ours fail.
     let _ = sim.finish();
     let (code, stdout, stderr) = wait(child);
