@@ -19,7 +19,7 @@ use bridge::fdm::VehicleSample;
 use bridge::flight::{load, record, step_to_end, FlyOptions};
 use bridge::pipeline::{motion_input, run, CueingRun, PipelineOptions};
 use bridge::trace::VehicleCsvWriter;
-use criterion::{BatchSize, Criterion};
+use criterion::Criterion;
 use cueing::frames::MotionInput;
 use cueing::Algorithm;
 use std::path::{Path, PathBuf};
@@ -80,21 +80,16 @@ fn tick(c: &mut Criterion, inputs: &[MotionInput]) {
         } else {
             "clwf"
         };
+        // One controller replays the recorded flight over and over (the
+        // wrap-around is one discontinuity per flight's worth of ticks).
+        let mut ctrl = Controller::new(&CabinetConfig::default(), alg).unwrap();
+        let mut i = 0usize;
         g.bench_function(name, |b| {
-            b.iter_batched_ref(
-                || {
-                    (
-                        Controller::new(&CabinetConfig::default(), alg).unwrap(),
-                        0usize,
-                    )
-                },
-                |(ctrl, i)| {
-                    let u = &inputs[*i % inputs.len()];
-                    *i += 1;
-                    ctrl.tick(*i as f64 * 0.01, u).cmd.p1
-                },
-                BatchSize::LargeInput,
-            )
+            b.iter(|| {
+                let u = &inputs[i % inputs.len()];
+                i += 1;
+                std::hint::black_box(ctrl.tick(i as f64 * 0.01, u)).cmd.p1
+            })
         });
     }
     g.finish();
