@@ -40,6 +40,8 @@ enum Command {
     Workspace(cmd::design::WorkspaceArgs),
     /// A virtual servo controller (xmotion protocol) on a pseudo-terminal, with fault injection.
     ServoSim(cmd::servo_sim::ServoSimArgs),
+    /// Real-time benchmarks of the cabinet runtime against servo-sim.
+    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Design(args) => cmd::design::run_design(args),
         Command::Workspace(args) => cmd::design::run_workspace(args),
         Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),
+        Command::Bench(args) => cmd::bench::run_bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,9 +13,18 @@
 //! The control thread never blocks on a lock, allocates or formats in its
 //! loop: it drains the channels with `try_recv`, runs the pure
 //! [`Controller`] and [`Supervisor`], hands the command to the servo thread
-//! with `try_send`, records its tick jitter into a preallocated buffer, and
-//! reports state changes as plain values. It sleeps to each absolute
-//! deadline, spinning for the last [`SPIN_S`].
+//! with `try_send`, records its tick lateness and period jitter into
+//! fixed-size histograms ([`DurationHistogram`]), and reports state changes
+//! as plain values. It sleeps to each absolute deadline, spinning for the
+//! last [`SPIN_S`].
+//!
+//! Real time: the control and servo threads ask for `SCHED_FIFO` at
+//! [`ServoConfig::rt_priority`] and the process locks its memory when
+//! [`ServoConfig::lock_memory`] is set ([`crate::rt`]); what the kernel
+//! refuses is reported in [`RunSummary::realtime`] and the run goes on at
+//! normal priority. The dynamics thread (JSBSim) stays at normal priority:
+//! it is the heavy one, and a late vehicle sample only ages the feed, which
+//! the supervisor watches.
 //!
 //! Whatever happens (feed ends or stalls, NaN, link faults, a stop request),
 //! the supervisor brings the seat to its park pose within the limits before
@@ -27,11 +36,13 @@ use crate::config::{CabinetConfig, ConfigError};
 use crate::controller::Controller;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
 use crate::pipeline::motion_input;
-use crate::servo::link::{LinkHealth, ServoCommand, ServoLink};
+use crate::rt;
+use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
 use crate::servo::supervisor::{
     OperatorCommand, StopReason, Supervisor, SupervisorConfig, SupervisorInput, SupervisorState,
 };
 use crate::servo::ServoConfig;
+use crate::timing::{summary as hist_summary, DurationHistogram};
 use crossbeam_channel::{bounded, Receiver, Sender, TryRecvError};
 use cueing::Algorithm;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -101,15 +112,26 @@ pub struct RunSummary {
     pub ticks: u64,
     /// Wall time of the run, s.
     pub wall_s: f64,
-    /// Tick start lateness against the schedule: median, p99, max, s.
+    /// Tick start lateness against the absolute schedule `k·T`: median,
+    /// p99, max, s.
     pub jitter_s: [f64; 3],
-    /// Latency from a vehicle sample's arrival to the command built from it
-    /// leaving the control thread: median, p99, s.
-    pub feed_to_wire_s: [f64; 2],
+    /// Tick period jitter `|t_k − t_(k−1) − T|`: median, p99, max, s.
+    pub period_jitter_s: [f64; 3],
+    /// Latency from a vehicle sample leaving JSBSim to the first command
+    /// built from it written to the port (after the write returned):
+    /// median, p99, max, s.
+    pub feed_to_wire_s: [f64; 3],
+    /// Latency from the start of a tick to its command written to the port
+    /// (the tick's own work, the hand-over and the write): median, p99,
+    /// max, s. Feed-to-wire adds the sample's wait for the next tick (up to
+    /// one period).
+    pub tick_to_wire_s: [f64; 3],
     /// Missed deadlines.
     pub missed_deadlines: u64,
     /// Commands the servo thread could not take in time (dropped), frames.
     pub commands_dropped: u64,
+    /// The link's totals at the end (frames written, status frames, errors).
+    pub link: LinkStats,
     /// The state the run ended in.
     pub final_state: SupervisorState,
     /// The last stop reason, if any.
@@ -119,6 +141,22 @@ pub struct RunSummary {
     /// The largest |command| step against the limits seen, as a fraction of
     /// `v_max·T` (≤ 1 means every command respected the speed limit).
     pub max_speed_fraction: f64,
+    /// Which real-time settings took effect.
+    pub realtime: RealtimeOutcome,
+}
+
+/// Which real-time settings ([`ServoConfig::rt_priority`],
+/// [`ServoConfig::lock_memory`]) took effect, and why the others did not.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RealtimeOutcome {
+    /// The control thread ran under `SCHED_FIFO`.
+    pub control_fifo: bool,
+    /// The servo thread ran under `SCHED_FIFO`.
+    pub servo_fifo: bool,
+    /// The process's memory was locked.
+    pub memory_locked: bool,
+    /// What was asked and refused, in words (empty when all took effect).
+    pub refused: Vec<String>,
 }
 
 /// How to run.
@@ -154,10 +192,18 @@ pub fn run(
     let limits = cab.axis_limits();
 
     let (sample_tx, sample_rx) = bounded::<(Instant, VehicleSample)>(64);
-    let (cmd_tx, cmd_rx) = bounded::<ServoCommand>(4);
+    let (cmd_tx, cmd_rx) = bounded::<WireCommand>(4);
     let (health_tx, health_rx) = bounded::<LinkHealth>(64);
     let (event_tx, event_rx) = bounded::<RunEvent>(1024);
     let feed_done = Arc::new(AtomicBool::new(false));
+    let mut realtime = RealtimeOutcome::default();
+    if options.servo.lock_memory {
+        match rt::lock_memory() {
+            Ok(()) => realtime.memory_locked = true,
+            Err(e) => realtime.refused.push(e.to_string()),
+        }
+    }
+    let priority = options.servo.rt_priority as i32;
     let start = Instant::now();
 
     std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
@@ -165,9 +211,17 @@ pub fn run(
         let done = feed_done.clone();
         let dynamics =
             scope.spawn(move || dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done));
-        let servo = scope.spawn(move || servo_loop(link, &cmd_rx, &health_tx, &axes));
+        let servo = scope.spawn(move || {
+            // One below the control thread: the ticks have the deadlines.
+            let fifo =
+                (priority > 0).then(|| rt::make_current_thread_realtime((priority - 1).max(1)));
+            let (stats, wire, tick_wire) = servo_loop(link, &cmd_rx, &health_tx, &axes);
+            (stats, wire, tick_wire, fifo)
+        });
         let control = scope.spawn(move || {
-            control_loop(
+            let slack = rt::tighten_timer_slack();
+            let fifo = (priority > 0).then(|| rt::make_current_thread_realtime(priority));
+            let summary = control_loop(
                 &mut controller,
                 &mut supervisor,
                 ControlIo {
@@ -184,19 +238,47 @@ pub fn run(
                 },
                 &stop,
                 &feed_done,
-            )
+            );
+            (summary, fifo, slack)
         });
-        // Relay events to the caller while the control loop runs.
-        for e in event_rx.iter() {
-            events(e);
+        // Relay events to the caller while the control loop runs. Polled,
+        // never a blocking receive: a receiver blocked on a crossbeam channel
+        // is registered under a mutex that the sender's `try_send` then
+        // takes, and this (normal-priority) thread, preempted while holding
+        // it, stalled the real-time control thread for milliseconds.
+        loop {
+            match event_rx.try_recv() {
+                Ok(e) => events(e),
+                Err(TryRecvError::Empty) => std::thread::sleep(Duration::from_millis(10)),
+                Err(TryRecvError::Disconnected) => break,
+            }
         }
-        let summary = control
+        let (mut summary, control_fifo, slack) = control
             .join()
             .map_err(|_| RuntimeError::Thread("control"))?;
         let dyn_result = dynamics
             .join()
             .map_err(|_| RuntimeError::Thread("dynamics"))?;
-        servo.join().map_err(|_| RuntimeError::Thread("servo"))?;
+        let (link, wire, tick_wire, servo_fifo) =
+            servo.join().map_err(|_| RuntimeError::Thread("servo"))?;
+        summary.link = link;
+        summary.feed_to_wire_s = hist_summary(&wire);
+        summary.tick_to_wire_s = hist_summary(&tick_wire);
+        if let Err(e) = slack {
+            realtime.refused.push(e.to_string());
+        }
+        match control_fifo {
+            Some(Ok(())) => realtime.control_fifo = true,
+            Some(Err(e)) => realtime.refused.push(format!("control thread: {e}")),
+            None => {}
+        }
+        match servo_fifo {
+            Some(Ok(())) => realtime.servo_fifo = true,
+            Some(Err(e)) => realtime.refused.push(format!("servo thread: {e}")),
+            None => {}
+        }
+        realtime.refused.dedup();
+        summary.realtime = realtime;
         // A JSBSim failure mid-run has already parked the seat (stale feed).
         dyn_result?;
         Ok(summary)
@@ -237,24 +319,49 @@ fn dynamics_loop(
     result
 }
 
-/// Sends each command and polls the controller's answers.
+/// A command for the servo thread, with the wall time of the vehicle sample
+/// it was first built from (for the feed-to-wire latency).
+struct WireCommand {
+    cmd: ServoCommand,
+    feed_stamp: Option<Instant>,
+    tick_start: Instant,
+}
+
+/// Sends each command and polls the controller's answers; returns the
+/// link's totals, the feed-to-wire and the tick-to-wire latencies.
 fn servo_loop(
     mut link: Box<dyn ServoLink + Send>,
-    commands: &Receiver<ServoCommand>,
+    commands: &Receiver<WireCommand>,
     health: &Sender<LinkHealth>,
     axes: &crate::config::AxesConfig,
-) {
-    while let Ok(cmd) = commands.recv() {
-        let sent = link.send(&cmd);
+) -> (LinkStats, DurationHistogram, DurationHistogram) {
+    let mut wire = latency_histogram();
+    let mut tick_wire = latency_histogram();
+    while let Ok(c) = commands.recv() {
+        let sent = link.send(&c.cmd);
+        if sent.is_ok() {
+            let now = Instant::now();
+            tick_wire.record((now - c.tick_start).as_secs_f64());
+            if let Some(stamp) = c.feed_stamp {
+                wire.record((now - stamp).as_secs_f64());
+            }
+        }
         let mut h = LinkHealth::from_report(&link.poll(), axes);
         h.send_failed = sent.is_err();
         let _ = health.try_send(h);
     }
+    (*link.stats(), wire, tick_wire)
+}
+
+/// 1 µs bins up to 50 ms (longer samples count as overflow, the maximum
+/// stays exact).
+fn latency_histogram() -> DurationHistogram {
+    DurationHistogram::new(1e-6, 0.05)
 }
 
 struct ControlIo {
     samples: Receiver<(Instant, VehicleSample)>,
-    commands: Sender<ServoCommand>,
+    commands: Sender<WireCommand>,
     health: Receiver<LinkHealth>,
     events: Sender<RunEvent>,
 }
@@ -267,11 +374,70 @@ struct ControlSettings {
     limits: [f64; 3],
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
+/// Waits for `deadline`: sleeps, then spins the last [`SPIN_S`].
+#[inline]
+fn wait_until(deadline: Instant) {
+    let now = Instant::now();
+    if deadline > now {
+        let wait = deadline - now;
+        if wait.as_secs_f64() > SPIN_S {
+            std::thread::sleep(wait - Duration::from_secs_f64(SPIN_S));
+        }
+        while Instant::now() < deadline {
+            std::hint::spin_loop();
+        }
     }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+/// What a bare timer loop achieves on this machine (the baseline of the
+/// runtime's tick figures).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimerBaseline {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Tick start lateness against `k·T`: median, p99, max, s.
+    pub lateness_s: [f64; 3],
+    /// Period jitter `|Δt − T|`: median, p99, max, s.
+    pub period_jitter_s: [f64; 3],
+    /// Whether the thread ran under `SCHED_FIFO`.
+    pub fifo: bool,
+}
+
+/// Runs the control loop's timing alone (same thread set-up, same wait,
+/// nothing in the tick) for `duration_s` at `period_s` on a new thread at
+/// `rt_priority` (0: normal): the machine's own timer jitter, against which
+/// the runtime's figures are read.
+pub fn timer_baseline(period_s: f64, duration_s: f64, rt_priority: u8) -> TimerBaseline {
+    std::thread::scope(|scope| {
+        scope
+            .spawn(move || {
+                let _ = rt::tighten_timer_slack();
+                let fifo =
+                    rt_priority > 0 && rt::make_current_thread_realtime(rt_priority as i32).is_ok();
+                let mut lateness = latency_histogram();
+                let mut jitter = latency_histogram();
+                let n = (duration_s / period_s).ceil() as u64;
+                let start = Instant::now();
+                let mut last: Option<Instant> = None;
+                for k in 0..n {
+                    wait_until(start + Duration::from_secs_f64(k as f64 * period_s));
+                    let now = Instant::now();
+                    lateness.record(((now - start).as_secs_f64() - k as f64 * period_s).max(0.0));
+                    if let Some(prev) = last {
+                        jitter.record(((now - prev).as_secs_f64() - period_s).abs());
+                    }
+                    last = Some(now);
+                }
+                TimerBaseline {
+                    ticks: n,
+                    lateness_s: hist_summary(&lateness),
+                    period_jitter_s: hist_summary(&jitter),
+                    fifo,
+                }
+            })
+            .join()
+            .expect("the baseline thread does not panic")
+    })
 }
 
 fn control_loop(
@@ -282,10 +448,10 @@ fn control_loop(
     stop: &AtomicBool,
     feed_done: &AtomicBool,
 ) -> RunSummary {
-    // Preallocated: one hour at 1 kHz; beyond that the oldest are overwritten.
-    const CAP: usize = 3_600_000;
-    let mut jitter = Vec::with_capacity(CAP.min(1 << 22));
-    let mut feed_lat = Vec::with_capacity(CAP.min(1 << 22));
+    // Fixed-size statistics: nothing grows while the loop runs.
+    let mut lateness = latency_histogram();
+    let mut period_jitter = latency_histogram();
+    let mut last_start: Option<Instant> = None;
     let period = s.period;
     let mut latest: Option<(Instant, VehicleSample)> = None;
     let mut consumed_stamp: Option<Instant> = None;
@@ -304,32 +470,24 @@ fn control_loop(
     let mut missed: u64;
     let mut fault_rest_ticks = 0u64;
     loop {
-        // Wait for this tick's deadline: sleep, then spin the last moments.
-        let deadline = s.start + Duration::from_secs_f64(k as f64 * period);
-        let now = Instant::now();
-        if deadline > now {
-            let wait = deadline - now;
-            if wait.as_secs_f64() > SPIN_S {
-                std::thread::sleep(wait - Duration::from_secs_f64(SPIN_S));
-            }
-            while Instant::now() < deadline {
-                std::hint::spin_loop();
-            }
+        wait_until(s.start + Duration::from_secs_f64(k as f64 * period));
+        let started = Instant::now();
+        let late = ((started - s.start).as_secs_f64() - k as f64 * period).max(0.0);
+        lateness.record(late);
+        if let Some(prev) = last_start {
+            period_jitter.record(((started - prev).as_secs_f64() - period).abs());
         }
-        let now = Instant::now();
-        let now_s = (now - s.start).as_secs_f64();
-        let late = (now_s - k as f64 * period).max(0.0);
-        if jitter.len() < CAP {
-            jitter.push(late);
-        } else {
-            jitter[(k as usize) % CAP] = late;
-        }
+        last_start = Some(started);
         interval_jitter = interval_jitter.max(late);
 
         // The newest vehicle sample, and the link's news.
         while let Ok(x) = io.samples.try_recv() {
             latest = Some(x);
         }
+        // The tick's time is taken after the drain: every sample taken was
+        // stamped before it (a sample that arrived between the tick's start
+        // and the drain would otherwise look stamped in the future).
+        let now_s = (Instant::now() - s.start).as_secs_f64();
         let mut health = LinkHealth {
             acks_expected: last_health.acks_expected,
             faults: last_health.faults,
@@ -390,20 +548,19 @@ fn control_loop(
             }
         }
         prev_pos = Some(out.position);
-        match io.commands.try_send(ServoCommand::new(
-            controller_axes(controller),
-            out.position,
-            out.flags,
-        )) {
+        let fresh = latest.filter(|l| consumed_stamp != Some(l.0)).map(|l| l.0);
+        if fresh.is_some() {
+            consumed_stamp = fresh;
+        }
+        let cmd = ServoCommand::new(controller_axes(controller), out.position, out.flags);
+        let r = io.commands.try_send(WireCommand {
+            cmd,
+            feed_stamp: fresh,
+            tick_start: started,
+        });
+        match r {
             Ok(()) => {}
             Err(_) => dropped += 1,
-        }
-        if let (Some((stamp, _)), true) = (latest, consumed_stamp != latest.map(|l| l.0)) {
-            let lat = stamp.elapsed().as_secs_f64();
-            if feed_lat.len() < CAP {
-                feed_lat.push(lat);
-            }
-            consumed_stamp = Some(stamp);
         }
         if out.reason.is_some() {
             reason = out.reason;
@@ -457,23 +614,22 @@ fn control_loop(
     }
     drop(io.commands);
     let wall_s = s.start.elapsed().as_secs_f64();
-    jitter.sort_by(f64::total_cmp);
-    feed_lat.sort_by(f64::total_cmp);
     RunSummary {
         ticks: k,
         wall_s,
-        jitter_s: [
-            percentile(&jitter, 0.5),
-            percentile(&jitter, 0.99),
-            jitter.last().copied().unwrap_or(0.0),
-        ],
-        feed_to_wire_s: [percentile(&feed_lat, 0.5), percentile(&feed_lat, 0.99)],
+        jitter_s: hist_summary(&lateness),
+        period_jitter_s: hist_summary(&period_jitter),
+        // Measured by the servo thread; filled in by `run`.
+        feed_to_wire_s: [0.0; 3],
+        tick_to_wire_s: [0.0; 3],
         missed_deadlines: missed,
         commands_dropped: dropped,
         final_state: supervisor.state(),
         reason,
         max_speed_fraction: max_step_frac,
         final_command: prev_pos.unwrap_or_else(|| supervisor.position()),
+        link: LinkStats::default(),
+        realtime: RealtimeOutcome::default(),
     }
 }
 

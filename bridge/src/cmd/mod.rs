@@ -1,5 +1,6 @@
 //! The subcommands of the `bridge` binary.
 
+pub mod bench;
 pub mod common;
 pub mod config;
 pub mod cue;

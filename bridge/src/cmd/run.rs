@@ -11,7 +11,7 @@ use bridge::servo::ServoFormat;
 use clap::Args;
 use cueing::Algorithm;
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -62,6 +62,23 @@ pub struct RunArgs {
     pub out: PathBuf,
 }
 
+/// Loads a JSBSim script for a real-time run: the FDM and the script's
+/// aircraft name. A missing or broken script is an error naming it.
+pub fn load_script(script: &Path) -> anyhow::Result<(Fdm, String)> {
+    if !script.is_file() {
+        anyhow::bail!(
+            "script not found: {} (the seat stays parked)",
+            script.display()
+        );
+    }
+    let mut fdm = Fdm::new(&FdmOptions::default())?;
+    let info = ScriptInfo::read(script)?;
+    let ic = info.local_initial_conditions(script);
+    fdm.load_script(script, None, ic.as_deref())
+        .with_context(|| format!("loading {} (the seat stays parked)", script.display()))?;
+    Ok((fdm, info.aircraft))
+}
+
 /// Runs `bridge run`.
 pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     // Everything is checked before anything opens or moves.
@@ -89,22 +106,10 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
             anyhow::bail!("--duration must be a positive number of seconds, got {d}");
         }
     }
-    let mut fdm = Fdm::new(&FdmOptions::default())?;
-    let aircraft = match (&args.script, &args.aircraft) {
-        (Some(script), _) => {
-            if !script.is_file() {
-                anyhow::bail!(
-                    "script not found: {} (the seat stays parked)",
-                    script.display()
-                );
-            }
-            let info = ScriptInfo::read(script)?;
-            let ic = info.local_initial_conditions(script);
-            fdm.load_script(script, None, ic.as_deref())
-                .with_context(|| format!("loading {} (the seat stays parked)", script.display()))?;
-            info.aircraft
-        }
+    let (fdm, aircraft) = match (&args.script, &args.aircraft) {
+        (Some(script), _) => load_script(script)?,
         (None, Some(name)) => {
+            let mut fdm = Fdm::new(&FdmOptions::default())?;
             let ic = args.ic.clone().unwrap_or_else(|| {
                 default_root()
                     .join("aircraft")
@@ -113,7 +118,7 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
             });
             fdm.load_model(name, &ic, 1.0 / 120.0)
                 .with_context(|| format!("loading aircraft {name} (the seat stays parked)"))?;
-            name.clone()
+            (fdm, name.clone())
         }
         (None, None) => unreachable!("clap requires a script or --aircraft"),
     };
@@ -181,25 +186,58 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     if tty {
         eprintln!();
     }
+    let us = |x: [f64; 3]| format!("{:.0}/{:.0}/{:.0} µs", x[0] * 1e6, x[1] * 1e6, x[2] * 1e6);
     let line = format!(
-        "ended {:?}{} after {:.1} s, {} ticks; tick jitter median {:.0} µs, p99 {:.0} µs, max {:.0} µs; \
-         feed-to-wire median {:.0} µs, p99 {:.0} µs; missed deadlines {}, commands dropped {}",
+        "ended {:?}{} after {:.1} s, {} ticks; tick lateness (median/p99/max) {}, \
+         period jitter {}, feed-to-wire {}, tick-to-wire {}; missed deadlines {}, commands dropped {}, \
+         frames sent {}, status frames {}, link errors {}",
         summary.final_state,
         summary.reason.map(|r| format!(" ({r:?})")).unwrap_or_default(),
         summary.wall_s,
         summary.ticks,
-        summary.jitter_s[0] * 1e6,
-        summary.jitter_s[1] * 1e6,
-        summary.jitter_s[2] * 1e6,
-        summary.feed_to_wire_s[0] * 1e6,
-        summary.feed_to_wire_s[1] * 1e6,
+        us(summary.jitter_s),
+        us(summary.period_jitter_s),
+        us(summary.feed_to_wire_s),
+        us(summary.tick_to_wire_s),
         summary.missed_deadlines,
         summary.commands_dropped,
+        summary.link.sent,
+        summary.link.statuses,
+        summary.link.crc_errors
+            + summary.link.framing_errors
+            + summary.link.bad_acks
+            + summary.link.io_errors,
     );
     let line = format!(
         "{line}; final command {:.6} m, {:.6} m, {:.6} rad",
         summary.final_command[0], summary.final_command[1], summary.final_command[2]
     );
+    let rt = &summary.realtime;
+    let rt_line = format!(
+        "real time: control thread {}, servo thread {}, memory {}{}",
+        if rt.control_fifo {
+            "SCHED_FIFO"
+        } else {
+            "normal"
+        },
+        if rt.servo_fifo {
+            "SCHED_FIFO"
+        } else {
+            "normal"
+        },
+        if rt.memory_locked {
+            "locked"
+        } else {
+            "not locked"
+        },
+        if rt.refused.is_empty() {
+            String::new()
+        } else {
+            format!(" (refused: {})", rt.refused.join("; "))
+        }
+    );
+    writeln!(log, "{rt_line}")?;
+    eprintln!("{rt_line}");
     writeln!(log, "{line}")?;
     println!("{line}");
     println!("log: {}", log_path.display());

@@ -2,7 +2,7 @@
 //! protocol on a pseudo-terminal (or a given port), with fault injection.
 
 use anyhow::Context;
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
+use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimCounters, SimServer};
 use bridge::servo::ServoConfig;
 use clap::Args;
 use std::io::Write;
@@ -42,6 +42,12 @@ pub struct ServoSimArgs {
     /// Cabinet configuration (axis limits and motor units); default built in.
     #[arg(long)]
     pub config: Option<PathBuf>,
+
+    /// Serve under SCHED_FIFO at this priority (1–99; 0: normal), so a
+    /// loaded PC does not starve the stand-in for what is, on a cabinet,
+    /// a separate microcontroller.
+    #[arg(long, default_value_t = 0)]
+    pub rt_priority: u8,
 }
 
 /// Runs `bridge servo-sim` until SIGINT or SIGTERM (then exits 0).
@@ -62,6 +68,10 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, stop.clone()).context("installing signal handlers")?;
     }
+    if args.rt_priority > 0 {
+        bridge::rt::make_current_thread_realtime(args.rt_priority as i32)
+            .context("servo-sim --rt-priority")?;
+    }
     let timeout = Duration::from_millis(2);
     match &args.port {
         Some(path) => {
@@ -71,7 +81,9 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
                 .open()
                 .with_context(|| format!("opening {name}"))?;
             announce(&name, &args)?;
-            SimServer::new(port, model, args.fault).run(&stop)?;
+            let mut server = SimServer::new(port, model, args.fault);
+            server.run(&stop)?;
+            report(&server.model().counters());
         }
         None => {
             use serialport::SerialPort;
@@ -81,12 +93,21 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
             let name = slave.name().context("the pseudo-terminal has no path")?;
             announce(&name, &args)?;
             // `slave` stays open so the pty survives clients coming and going.
-            SimServer::new(master, model, args.fault).run(&stop)?;
+            let mut server = SimServer::new(master, model, args.fault);
+            server.run(&stop)?;
             drop(slave);
+            report(&server.model().counters());
         }
     }
-    eprintln!("servo-sim: stopped");
     Ok(())
+}
+
+/// The closing line on stderr (`bridge bench realtime` reads it).
+fn report(c: &SimCounters) {
+    eprintln!(
+        "servo-sim: stopped; frames {}, missing {}, out of order {}, bad {}",
+        c.frames, c.missing, c.out_of_order, c.bad
+    );
 }
 
 fn announce(name: &str, args: &ServoSimArgs) -> anyhow::Result<()> {

@@ -80,7 +80,12 @@ pub struct ServoConfig {
     pub baud: u32,
     /// Wire format: `"xmotion"` (default) or `"smc3"`.
     pub format: ServoFormat,
-    /// Longest wait of one read or write on the port, s (> 0). Default 0.002.
+    /// Longest wait of one read or write on the port, s (> 0). Default
+    /// 0.0005: after each command the servo thread waits at most this long
+    /// for the controller's answer (a later answer is read after the next
+    /// command), so a slow answer never holds the next command back at up
+    /// to 1 kHz. Measured with `bridge bench realtime`: a 2 ms wait, timing
+    /// out under load, delayed the control thread's ticks by 2 ms.
     pub io_timeout_s: f64,
     /// The controller's watchdog: no valid frame for this long and it parks,
     /// s (> 0). Default 0.1. (Told to `bridge servo-sim`; a real controller
@@ -112,6 +117,15 @@ pub struct ServoConfig {
     pub slow_accel_fraction: f64,
     /// Slider park position, m (omitted: the lower soft limit).
     pub park_slider_m: Option<f64>,
+    /// `SCHED_FIFO` priority of the control thread (the servo thread runs
+    /// one below), 1–99, or 0 for normal scheduling. Default 80. Needs the privilege (root,
+    /// `CAP_SYS_NICE` or `RLIMIT_RTPRIO`); without it the run goes on at
+    /// normal priority and says so.
+    pub rt_priority: u8,
+    /// Lock the process's memory (`mlockall`) so the loop never page-faults.
+    /// Default true; refused without `CAP_IPC_LOCK` or enough
+    /// `RLIMIT_MEMLOCK`, which the run reports and survives.
+    pub lock_memory: bool,
     /// SMC3 scaling (used when `format = "smc3"`).
     pub smc3: Smc3Scaling,
 }
@@ -122,7 +136,7 @@ impl Default for ServoConfig {
             port: "/dev/ttyUSB0".into(),
             baud: 500_000,
             format: ServoFormat::Xmotion,
-            io_timeout_s: 0.002,
+            io_timeout_s: 0.0005,
             controller_watchdog_s: 0.1,
             feed_timeout_s: 0.1,
             max_link_errors: 5.0,
@@ -133,6 +147,8 @@ impl Default for ServoConfig {
             slow_speed_fraction: 0.2,
             slow_accel_fraction: 0.2,
             park_slider_m: None,
+            rt_priority: 80,
+            lock_memory: true,
             smc3: Smc3Scaling::default(),
         }
     }
@@ -176,6 +192,13 @@ impl ServoConfig {
         }
         if self.max_unacked == 0 {
             return Err(invalid("max_unacked", 0.0, "must be >= 1 frame"));
+        }
+        if self.rt_priority > 99 {
+            return Err(invalid(
+                "rt_priority",
+                self.rt_priority as f64,
+                "must lie in 1..=99, or 0 for normal scheduling",
+            ));
         }
         if self.max_missed_deadlines == 0 {
             return Err(invalid("max_missed_deadlines", 0.0, "must be >= 1 tick"));

@@ -105,6 +105,22 @@ pub struct SimController {
     last_valid_s: f64,
     rx_errors: u8,
     status_seq: u16,
+    counters: SimCounters,
+    newest_seq: Option<u16>,
+}
+
+/// What the virtual controller received since it started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SimCounters {
+    /// Valid command frames, frames.
+    pub frames: u64,
+    /// Command frames missing from the sequence (skipped sequence numbers
+    /// between consecutive valid frames), frames.
+    pub missing: u64,
+    /// Frames received with an older or repeated sequence number, frames.
+    pub out_of_order: u64,
+    /// Frames that failed to decode (CRC, framing), frames.
+    pub bad: u64,
 }
 
 impl SimController {
@@ -138,6 +154,8 @@ impl SimController {
             last_valid_s: 0.0,
             rx_errors: 0,
             status_seq: 0,
+            counters: SimCounters::default(),
+            newest_seq: None,
         })
     }
 
@@ -165,8 +183,27 @@ impl SimController {
         self.velocity.iter().all(|v| *v == 0.0)
     }
 
+    /// What it received so far.
+    pub fn counters(&self) -> SimCounters {
+        self.counters
+    }
+
     /// Handles a valid command frame received at `now_s`.
     pub fn on_frame(&mut self, now_s: f64, f: &CommandFrame) {
+        let c = &mut self.counters;
+        match self.newest_seq {
+            Some(n) => {
+                let ahead = f.seq.wrapping_sub(n);
+                if ahead == 0 || ahead >= 0x8000 {
+                    c.out_of_order += 1;
+                } else {
+                    c.missing += u64::from(ahead - 1);
+                    self.newest_seq = Some(f.seq);
+                }
+            }
+            None => self.newest_seq = Some(f.seq),
+        }
+        c.frames += 1;
         self.ack_seq = f.seq;
         self.armed = true;
         self.last_valid_s = now_s;
@@ -202,6 +239,7 @@ impl SimController {
 
     /// Counts a frame that failed to decode.
     pub fn on_bad_frame(&mut self) {
+        self.counters.bad += 1;
         self.rx_errors = self.rx_errors.saturating_add(1);
     }
 
@@ -603,6 +641,26 @@ mod tests {
         };
         m.on_frame(t, &clear);
         assert_eq!(m.faults(), 0);
+    }
+
+    #[test]
+    fn counts_missing_and_repeated_frames() {
+        let mut m = model();
+        let f = |seq: u16| CommandFrame {
+            seq,
+            flags: 0,
+            targets: [0; 3],
+        };
+        for seq in [65534, 65535, 0, 3, 3, 2, 4] {
+            m.on_frame(0.0, &f(seq));
+        }
+        m.on_bad_frame();
+        let c = m.counters();
+        assert_eq!(c.frames, 7);
+        // 0 → 3 skips 1 and 2; the repeated 3 and the late 2 are out of order.
+        assert_eq!(c.missing, 2);
+        assert_eq!(c.out_of_order, 2);
+        assert_eq!(c.bad, 1);
     }
 
     #[test]
