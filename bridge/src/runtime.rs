@@ -469,10 +469,13 @@ fn control_loop(
     let mut gone_since: Option<f64> = None;
     let mut missed: u64;
     let mut fault_rest_ticks = 0u64;
+    // The schedule starts when this thread is ready (set-up and thread
+    // start are not lateness); times are still counted from `s.start`.
+    let origin = Instant::now();
     loop {
-        wait_until(s.start + Duration::from_secs_f64(k as f64 * period));
+        wait_until(origin + Duration::from_secs_f64(k as f64 * period));
         let started = Instant::now();
-        let late = ((started - s.start).as_secs_f64() - k as f64 * period).max(0.0);
+        let late = ((started - origin).as_secs_f64() - k as f64 * period).max(0.0);
         lateness.record(late);
         if let Some(prev) = last_start {
             period_jitter.record(((started - prev).as_secs_f64() - period).abs());
