@@ -261,3 +261,73 @@ fn the_port_vanishing_mid_run_faults_and_stops() {
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert!(log.contains("state Fault"), "{log}");
 }
+
+/// The benchmark harness itself (figures are not asserted, only that every
+/// one was measured and the run ended parked with nothing lost).
+#[test]
+fn bench_realtime_measures_every_figure() {
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = Command::new(env!("CARGO_BIN_EXE_bridge"))
+        .args(["bench", "realtime"])
+        .arg(&script)
+        .args([
+            "--duration",
+            "2",
+            "--baseline-duration",
+            "0.5",
+            "--rates",
+            "100",
+            "--load",
+            "on",
+            "--out",
+        ])
+        .arg(out.path())
+        .current_dir(out.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("realtime.json")).unwrap())
+            .unwrap();
+    let runs = json.as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    let r = &runs[0];
+    assert_eq!(r["rate_hz"], 100.0);
+    assert_eq!(r["loaded"], true);
+    assert_eq!(r["final_state"], "Parked", "{r}");
+    // 2 s at 100 Hz plus the park.
+    assert!(r["ticks"].as_u64().unwrap() >= 200, "{r}");
+    let sent = r["frames_sent"].as_u64().unwrap();
+    assert!(sent >= 200, "{r}");
+    // Every frame written reached the controller, in order.
+    assert_eq!(r["controller"]["frames"].as_u64().unwrap(), sent, "{r}");
+    assert_eq!(r["frames_lost"], 0, "{r}");
+    assert_eq!(r["controller"]["missing"], 0, "{r}");
+    assert_eq!(r["controller"]["bad"], 0, "{r}");
+    for key in [
+        "period_jitter_us",
+        "lateness_us",
+        "feed_to_wire_us",
+        "tick_to_wire_us",
+    ] {
+        let v: Vec<f64> = r[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(
+            v.len() == 3 && v[0] <= v[1] && v[1] <= v[2] && v.iter().all(|x| x.is_finite()),
+            "{key}: {v:?}"
+        );
+    }
+    // Some command was built from a fresh sample and written.
+    assert!(r["feed_to_wire_us"][2].as_f64().unwrap() > 0.0, "{r}");
+    assert!(r["timer_baseline"]["ticks"].as_u64().unwrap() >= 50, "{r}");
+    let md = std::fs::read_to_string(out.path().join("realtime.md")).unwrap();
+    assert!(md.contains("| 100 Hz | 1 core |"), "{md}");
+}
