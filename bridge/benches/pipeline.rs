@@ -16,7 +16,7 @@
 use bridge::config::CabinetConfig;
 use bridge::controller::Controller;
 use bridge::fdm::VehicleSample;
-use bridge::flight::{load, record, step_to_end, FlyOptions};
+use bridge::flight::{create_output, load, record, step_to_end, FlyOptions};
 use bridge::pipeline::{motion_input, run, CueingRun, PipelineOptions};
 use bridge::trace::VehicleCsvWriter;
 use criterion::Criterion;
@@ -53,7 +53,7 @@ fn flight(c: &mut Criterion) {
     g.bench_function("trace_only", |b| {
         b.iter(|| {
             let (mut fdm, _) = load(&opts).unwrap();
-            let file = std::fs::File::create(dir.path().join("vehicle.csv")).unwrap();
+            let file = create_output(&dir.path().join("vehicle.csv")).unwrap();
             let mut csv =
                 VehicleCsvWriter::new(std::io::BufWriter::with_capacity(1 << 16, file)).unwrap();
             let r = record(&mut fdm, &mut csv, |_| {}).unwrap();

@@ -5,7 +5,7 @@ use crate::script::{ScriptError, ScriptInfo};
 use crate::trace::VehicleCsvWriter;
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// What a headless flight needs.
@@ -111,7 +111,7 @@ pub fn fly(options: &FlyOptions, progress: impl FnMut(f64)) -> Result<FlightSumm
         path: path.clone(),
         source,
     };
-    let file = File::create(&path).map_err(io_err)?;
+    let file = create_output(&path).map_err(io_err)?;
     let started = Instant::now();
     let mut csv = VehicleCsvWriter::new(BufWriter::with_capacity(1 << 16, file)).map_err(io_err)?;
     let rec = record(&mut fdm, &mut csv, progress).map_err(|e| match e {
@@ -127,6 +127,22 @@ pub fn fly(options: &FlyOptions, progress: impl FnMut(f64)) -> Result<FlightSumm
         vehicle_csv: path,
         max_h_agl_m: rec.max_h_agl_m,
     })
+}
+
+/// Creates an output file afresh, replacing any file of that name.
+///
+/// An existing file is removed rather than truncated: on ext4, truncating a
+/// file that was just written marks it to be flushed on close, and the next
+/// truncation then waits for that write-back (about 10 ms for a 12 MB
+/// `ticks.csv` flown twice into the same directory), whereas a removed file
+/// that was never flushed is simply dropped from the page cache.
+pub fn create_output(path: &Path) -> std::io::Result<File> {
+    match std::fs::remove_file(path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    File::create(path)
 }
 
 /// What [`record`] saw.

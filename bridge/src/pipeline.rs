@@ -20,14 +20,13 @@
 use crate::config::{CabinetConfig, ConfigError};
 use crate::controller::Controller;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
-use crate::flight::{load, FlyError, FlyOptions};
+use crate::flight::{create_output, load, FlyError, FlyOptions};
 use crate::script::ScriptInfo;
 use crate::tick::{TickRecord, TicksCsvWriter};
 use crate::trace::VehicleCsvWriter;
 use crossbeam_channel::{bounded, select, Receiver};
 use cueing::frames::{MotionInput, Vec3};
 use cueing::Algorithm;
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -298,7 +297,7 @@ pub fn run(
     let vehicle_csv = out_dir.join("vehicle.csv");
     let ticks_csv = out_dir.join("ticks.csv");
     let create = |p: &PathBuf| {
-        File::create(p)
+        create_output(p)
             .map(|f| BufWriter::with_capacity(1 << 16, f))
             .map_err(|source| PipelineError::Io {
                 path: p.clone(),
@@ -474,7 +473,7 @@ pub fn run_trace(
         path: ticks_csv.clone(),
         source,
     };
-    let file = File::create(&ticks_csv).map_err(io)?;
+    let file = create_output(&ticks_csv).map_err(io)?;
     let mut w = TicksCsvWriter::new(BufWriter::with_capacity(1 << 16, file)).map_err(io)?;
     let mut ticks = Vec::new();
     let mut err = None;
