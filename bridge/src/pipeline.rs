@@ -3,16 +3,21 @@
 //!
 //! Three threads:
 //!
-//! 1. **dynamics** steps JSBSim as fast as it can and pushes each vehicle
-//!    sample (stamped with its sim time) into a bounded crossbeam channel;
+//! 1. **dynamics** steps JSBSim as fast as it can and hands the vehicle
+//!    samples (stamped with their sim time) to the cueing in batches,
+//!    through a bounded crossbeam channel;
 //! 2. **cueing** resamples the samples onto the control period `T` by sim
 //!    time (linear interpolation between the two JSBSim samples around each
 //!    tick, so the result does not depend on thread timing), converts the
 //!    frame once ([`MotionInput::from_jsbsim_body`]) and runs one
 //!    [`Controller`] per algorithm; it never locks, allocates, logs or does
-//!    I/O in its loop — records go out by value through a second channel;
+//!    I/O in its loop — tick records go out in batches through a second
+//!    channel, followed by the samples they came from;
 //! 3. **output** (the calling thread) writes `vehicle.csv` and `ticks.csv`
 //!    and keeps the records for the report.
+//!
+//! The batches are boxes allocated before the threads start that go round
+//! between them (see `Lanes`): a message is a pointer, not a copy.
 //!
 //! The same [`Resampler`] and controllers serve `bridge cue` on a recorded
 //! trace, which therefore reproduces the ticks of the flight that wrote it.
@@ -24,7 +29,7 @@ use crate::flight::{create_output, load, FlyError, FlyOptions};
 use crate::script::ScriptInfo;
 use crate::tick::{TickRecord, TicksCsvWriter};
 use crate::trace::VehicleCsvWriter;
-use crossbeam_channel::{bounded, select, Receiver};
+use crossbeam_channel::{bounded, Receiver, Sender};
 use cueing::frames::{MotionInput, Vec3};
 use cueing::Algorithm;
 use std::io::BufWriter;
@@ -113,6 +118,10 @@ impl<T: Copy, const N: usize> Batch<T, N> {
 const SAMPLE_BATCH: usize = 64;
 /// Tick records per message from the cueing thread.
 const TICK_BATCH: usize = 32;
+/// Sample batches in circulation (how far the dynamics may run ahead).
+const SAMPLE_BOXES: usize = 16;
+/// Tick batches in circulation.
+const TICK_BOXES: usize = 16;
 
 /// Resamples a stream of vehicle samples onto control ticks `t_k = t_0 + k·T`.
 ///
@@ -320,38 +329,30 @@ pub fn run(
         .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
             "the script ended before its first step".into(),
         ))))?;
-    let (sample_tx, sample_rx) = bounded::<Batch<VehicleSample, SAMPLE_BATCH>>(64);
-    let (trace_tx, trace_rx) = bounded::<Batch<VehicleSample, SAMPLE_BATCH>>(64);
-    let (tick_tx, tick_rx) = bounded::<Batch<TickRecord, TICK_BATCH>>(64);
-
     let mut ticks = Vec::with_capacity(
         (script.end_s / options.cabinet.cueing.period_s) as usize * options.algorithms.len() + 16,
     );
     let mut samples = 0u64;
     let mut last_t = first.t_s;
+    let lanes = Lanes::new();
     let (dyn_result, cue_result) = std::thread::scope(|scope| -> Result<_, PipelineError> {
-        let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, first, &sample_tx, &trace_tx));
-        let cue = scope.spawn(move || {
-            let mut out = Batch::<TickRecord, TICK_BATCH>::new();
-            for batch in sample_rx.iter() {
-                for s in batch.items() {
-                    cueing.push(s, |r| {
-                        if out.push(r) {
-                            // The output thread only stops receiving on an
-                            // error, after which nothing more matters.
-                            let _ = tick_tx.send(out);
-                            out.clear();
-                        }
-                    });
-                }
-            }
-            if !out.is_empty() {
-                let _ = tick_tx.send(out);
-            }
-        });
+        let Lanes {
+            to_cueing,
+            from_dynamics,
+            to_output,
+            from_cueing,
+            free_samples,
+            empty_samples,
+            free_ticks,
+            empty_ticks,
+        } = lanes;
+        let dynamics =
+            scope.spawn(move || dynamics_loop(&mut fdm, first, &empty_samples, &to_cueing));
+        let cue =
+            scope.spawn(move || cueing_loop(&mut cueing, &from_dynamics, &empty_ticks, &to_output));
         let write_result = output_loop(
-            &trace_rx,
-            &tick_rx,
+            &from_cueing,
+            (&free_samples, &free_ticks),
             &mut vehicle,
             &mut ticks_w,
             &mut ticks,
@@ -360,9 +361,11 @@ pub fn run(
             &mut progress,
             (&vehicle_csv, &ticks_csv),
         );
-        // On a write error, dropping the receivers stops the producers.
-        drop(trace_rx);
-        drop(tick_rx);
+        // On a write error, dropping the receiver and the buffers' way back
+        // stops the producers.
+        drop(from_cueing);
+        drop(free_samples);
+        drop(free_ticks);
         let d = dynamics
             .join()
             .map_err(|_| PipelineError::Thread("dynamics"))?;
@@ -386,13 +389,78 @@ pub fn run(
     })
 }
 
+/// A batch of vehicle samples in transit between the threads.
+type SampleBatch = Box<Batch<VehicleSample, SAMPLE_BATCH>>;
+/// A batch of tick records in transit between the threads.
+type TickBatch = Box<Batch<TickRecord, TICK_BATCH>>;
+
+/// What the cueing thread hands to the output stage, in order.
+enum ToOutput {
+    /// Samples the cueing has consumed, for `vehicle.csv`.
+    Samples(SampleBatch),
+    /// Tick records, for `ticks.csv` and the result.
+    Ticks(TickBatch),
+}
+
+/// The channels of a run and its preallocated buffers.
+///
+/// Batches go round in boxes that are allocated once, here: dynamics fills
+/// a sample box and hands it to the cueing, which forwards it to the output
+/// stage once consumed, which writes it and hands it back to the dynamics
+/// empty; tick boxes go round between the cueing and the output stage. A
+/// message is one pointer, so no batch is copied into and out of a channel
+/// (with tick records of about 1 kB, the copies in and out of by-value
+/// batches were the output stage's largest cost after the CSV formatting),
+/// and nothing is allocated after the start. Every channel holds as many
+/// messages as there are boxes, so no send ever blocks: a producer waits
+/// only for an empty box, which is the back-pressure.
+struct Lanes {
+    to_cueing: Sender<SampleBatch>,
+    from_dynamics: Receiver<SampleBatch>,
+    to_output: Sender<ToOutput>,
+    from_cueing: Receiver<ToOutput>,
+    free_samples: Sender<SampleBatch>,
+    empty_samples: Receiver<SampleBatch>,
+    free_ticks: Sender<TickBatch>,
+    empty_ticks: Receiver<TickBatch>,
+}
+
+impl Lanes {
+    fn new() -> Self {
+        let (to_cueing, from_dynamics) = bounded(SAMPLE_BOXES);
+        let (to_output, from_cueing) = bounded(SAMPLE_BOXES + TICK_BOXES);
+        let (free_samples, empty_samples) = bounded(SAMPLE_BOXES);
+        let (free_ticks, empty_ticks) = bounded(TICK_BOXES);
+        for _ in 0..SAMPLE_BOXES {
+            // Cannot fail: the channel holds every box and its receiver lives.
+            let _ = free_samples.send(Box::default());
+        }
+        for _ in 0..TICK_BOXES {
+            let _ = free_ticks.send(Box::default());
+        }
+        Self {
+            to_cueing,
+            from_dynamics,
+            to_output,
+            from_cueing,
+            free_samples,
+            empty_samples,
+            free_ticks,
+            empty_ticks,
+        }
+    }
+}
+
 fn dynamics_loop(
     fdm: &mut Fdm,
     first: VehicleSample,
-    to_cueing: &crossbeam_channel::Sender<Batch<VehicleSample, SAMPLE_BATCH>>,
-    to_trace: &crossbeam_channel::Sender<Batch<VehicleSample, SAMPLE_BATCH>>,
+    empty: &Receiver<SampleBatch>,
+    to_cueing: &Sender<SampleBatch>,
 ) -> Result<(), PipelineError> {
-    let mut batch = Batch::new();
+    // No empty box means the output stage stopped (it reports why).
+    let Ok(mut batch) = empty.recv() else {
+        return Ok(());
+    };
     let mut next = Some(first);
     while let Some(s) = next {
         if !s.is_finite() {
@@ -400,19 +468,55 @@ fn dynamics_loop(
         }
         next = fdm.step()?;
         if batch.push(s) || next.is_none() {
-            if to_trace.send(batch).is_err() || to_cueing.send(batch).is_err() {
-                return Ok(()); // the output stage stopped (it reports why)
+            if to_cueing.send(batch).is_err() {
+                return Ok(());
             }
-            batch.clear();
+            if next.is_none() {
+                break;
+            }
+            batch = match empty.recv() {
+                Ok(b) => b,
+                Err(_) => return Ok(()),
+            };
         }
     }
     Ok(())
 }
 
+/// The cueing thread's loop: no lock, no allocation, no I/O.
+fn cueing_loop(
+    cueing: &mut CueingRun,
+    from_dynamics: &Receiver<SampleBatch>,
+    empty: &Receiver<TickBatch>,
+    to_output: &Sender<ToOutput>,
+) {
+    // `None` once the output stage has stopped (on an error, after which
+    // nothing more matters).
+    let mut out = empty.recv().ok();
+    for batch in from_dynamics.iter() {
+        for s in batch.items() {
+            cueing.push(s, |r| {
+                if out.as_mut().is_some_and(|b| b.push(r)) {
+                    out = out
+                        .take()
+                        .and_then(|b| to_output.send(ToOutput::Ticks(b)).ok())
+                        .and_then(|()| empty.recv().ok());
+                }
+            });
+        }
+        if out.is_none() || to_output.send(ToOutput::Samples(batch)).is_err() {
+            return;
+        }
+    }
+    if let Some(b) = out.filter(|b| !b.is_empty()) {
+        let _ = to_output.send(ToOutput::Ticks(b));
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn output_loop<W: std::io::Write, X: std::io::Write>(
-    trace_rx: &Receiver<Batch<VehicleSample, SAMPLE_BATCH>>,
-    tick_rx: &Receiver<Batch<TickRecord, TICK_BATCH>>,
+    from_cueing: &Receiver<ToOutput>,
+    free: (&Sender<SampleBatch>, &Sender<TickBatch>),
     vehicle: &mut VehicleCsvWriter<W>,
     ticks_w: &mut TicksCsvWriter<X>,
     ticks: &mut Vec<TickRecord>,
@@ -421,32 +525,35 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
     progress: &mut impl FnMut(f64),
     paths: (&PathBuf, &PathBuf),
 ) -> Result<(), PipelineError> {
-    let mut trace_open = true;
-    let mut ticks_open = true;
-    while trace_open || ticks_open {
-        select! {
-            recv(trace_rx) -> msg => match msg {
-                Ok(batch) => {
-                    for s in batch.items() {
-                        vehicle.write(s).map_err(|source| PipelineError::Io { path: paths.0.clone(), source })?;
-                        *samples += 1;
-                        *last_t = s.t_s;
-                        if *samples % 4096 == 0 {
-                            progress(s.t_s);
-                        }
+    for msg in from_cueing.iter() {
+        match msg {
+            ToOutput::Samples(mut batch) => {
+                for s in batch.items() {
+                    vehicle.write(s).map_err(|source| PipelineError::Io {
+                        path: paths.0.clone(),
+                        source,
+                    })?;
+                    *samples += 1;
+                    *last_t = s.t_s;
+                    if *samples % 4096 == 0 {
+                        progress(s.t_s);
                     }
                 }
-                Err(_) => trace_open = false,
-            },
-            recv(tick_rx) -> msg => match msg {
-                Ok(batch) => {
-                    for r in batch.items() {
-                        ticks_w.write(r).map_err(|source| PipelineError::Io { path: paths.1.clone(), source })?;
-                        ticks.push(*r);
-                    }
+                batch.clear();
+                // Fails only once the dynamics has finished: nothing to do.
+                let _ = free.0.send(batch);
+            }
+            ToOutput::Ticks(mut batch) => {
+                for r in batch.items() {
+                    ticks_w.write(r).map_err(|source| PipelineError::Io {
+                        path: paths.1.clone(),
+                        source,
+                    })?;
                 }
-                Err(_) => ticks_open = false,
-            },
+                ticks.extend_from_slice(batch.items());
+                batch.clear();
+                let _ = free.1.send(batch);
+            }
         }
     }
     Ok(())
