@@ -317,25 +317,15 @@ pub fn run(
         let p = p.clone();
         move |source| PipelineError::Io { path: p, source }
     };
-    let mut vehicle = VehicleCsvWriter::new(create(&vehicle_csv)?).map_err(io(&vehicle_csv))?;
-    let mut ticks_w = TicksCsvWriter::new(create(&ticks_csv)?).map_err(io(&ticks_csv))?;
-
-    let started = Instant::now();
-    // The run starts with the first step, not the initial conditions: the
-    // script's t = 0 events (a trim, the first control settings) act in that
-    // step, and the cueing starts in steady state from its first sample.
-    let first = fdm
-        .step()?
-        .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
-            "the script ended before its first step".into(),
-        ))))?;
     let mut ticks = Vec::with_capacity(
         (script.end_s / options.cabinet.cueing.period_s) as usize * options.algorithms.len() + 16,
     );
     let mut samples = 0u64;
-    let mut last_t = first.t_s;
+    let mut last_t = 0.0;
     let lanes = Lanes::new();
-    let (dyn_result, cue_result) = std::thread::scope(|scope| -> Result<_, PipelineError> {
+
+    let started = Instant::now();
+    let (dyn_result, cue_result, vehicle, ticks_w) = std::thread::scope(|scope| {
         let Lanes {
             to_cueing,
             from_dynamics,
@@ -346,10 +336,27 @@ pub fn run(
             free_ticks,
             empty_ticks,
         } = lanes;
-        let dynamics =
-            scope.spawn(move || dynamics_loop(&mut fdm, first, &empty_samples, &to_cueing));
+        // The dynamics starts with the first step (which may trim) while
+        // this thread creates the output files (replacing old ones takes
+        // milliseconds too).
+        let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, &empty_samples, &to_cueing));
         let cue =
             scope.spawn(move || cueing_loop(&mut cueing, &from_dynamics, &empty_ticks, &to_output));
+        let writers = create(&vehicle_csv)
+            .and_then(|w| VehicleCsvWriter::new(w).map_err(io(&vehicle_csv)))
+            .and_then(|v| {
+                let t = create(&ticks_csv)?;
+                Ok((v, TicksCsvWriter::new(t).map_err(io(&ticks_csv))?))
+            });
+        let (mut vehicle, mut ticks_w) = match writers {
+            Ok(w) => w,
+            Err(e) => {
+                // Dropping this thread's ends of the lanes stops the others.
+                drop((from_cueing, free_samples, free_ticks));
+                let _ = (dynamics.join(), cue.join());
+                return Err(e);
+            }
+        };
         let write_result = output_loop(
             &from_cueing,
             (&free_samples, &free_ticks),
@@ -371,7 +378,7 @@ pub fn run(
             .map_err(|_| PipelineError::Thread("dynamics"))?;
         let c = cue.join().map_err(|_| PipelineError::Thread("cueing"));
         write_result?;
-        Ok((d, c))
+        Ok((d, c, vehicle, ticks_w))
     })?;
     dyn_result?;
     cue_result?;
@@ -453,10 +460,17 @@ impl Lanes {
 
 fn dynamics_loop(
     fdm: &mut Fdm,
-    first: VehicleSample,
     empty: &Receiver<SampleBatch>,
     to_cueing: &Sender<SampleBatch>,
 ) -> Result<(), PipelineError> {
+    // The run starts with the first step, not the initial conditions: the
+    // script's t = 0 events (a trim, the first control settings) act in that
+    // step, and the cueing starts in steady state from its first sample.
+    let first = fdm
+        .step()?
+        .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
+            "the script ended before its first step".into(),
+        ))))?;
     // No empty box means the output stage stopped (it reports why).
     let Ok(mut batch) = empty.recv() else {
         return Ok(());
