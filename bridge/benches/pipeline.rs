@@ -1,11 +1,22 @@
 //! Speed of the headless pipeline, measured side by side in one run.
 //!
-//! * `flight/bare_jsbsim`: load the script and step JSBSim to the end.
-//! * `flight/trace_only`: the same plus the sample read and `vehicle.csv`
-//!   (issue 2's `bridge fly`).
+//! * `flight/bare_jsbsim`: load the script and step JSBSim to the end
+//!   (reading each step's sample).
+//! * `flight/trace_only`: the same plus `vehicle.csv` (issue 2's
+//!   `bridge fly`).
 //! * `flight/bridge_fly_roma`: the whole headless `bridge fly` with ROMA:
 //!   three threads, resampling, cueing, kinematics, limiter, both CSVs.
 //!   The ratio to `bare_jsbsim` is the pipeline's overhead (target < 1.10).
+//!   It can only be met when the cueing and output threads get a core of
+//!   their own: their work alone (the cueing about 13 ms, formatting
+//!   `ticks.csv` about 10 ms and `vehicle.csv` about 6 ms, writing the
+//!   12 MB to the page cache about 4 ms) is a fifth of JSBSim's 180 ms, so
+//!   on a loaded machine that leaves the process one core the run takes its
+//!   CPU time, about 1.2 × bare.
+//! * `flight/one_thread_same_work`: the same work as `bridge_fly_roma` in one
+//!   loop on one thread: what the flight costs when there is a single core
+//!   for it. `bridge_fly_roma` at or below it means the threads and channels
+//!   themselves cost nothing measurable.
 //! * `tick/*`: one control tick (cueing + X-360/X-2 inverse kinematics +
 //!   limiter + forward kinematics of what was sent) on inputs recorded from
 //!   a real flight (target < 1 µs median).
@@ -18,6 +29,7 @@ use bridge::controller::Controller;
 use bridge::fdm::VehicleSample;
 use bridge::flight::{create_output, load, record, step_to_end, FlyOptions};
 use bridge::pipeline::{motion_input, run, CueingRun, PipelineOptions};
+use bridge::tick::TicksCsvWriter;
 use bridge::trace::VehicleCsvWriter;
 use criterion::Criterion;
 use cueing::frames::MotionInput;
@@ -68,6 +80,31 @@ fn flight(c: &mut Criterion) {
     };
     g.bench_function("bridge_fly_roma", |b| {
         b.iter(|| run(&popts, |_| {}).unwrap().ticks.len())
+    });
+    let serial = dir.path().join("one_thread");
+    std::fs::create_dir_all(&serial).unwrap();
+    g.bench_function("one_thread_same_work", |b| {
+        b.iter(|| {
+            let (mut fdm, _) = load(&opts).unwrap();
+            let mut cueing = CueingRun::new(&popts.cabinet, &popts.algorithms).unwrap();
+            let create = |name: &str| {
+                let file = create_output(&serial.join(name)).unwrap();
+                std::io::BufWriter::with_capacity(1 << 16, file)
+            };
+            let mut vehicle = VehicleCsvWriter::new(create("vehicle.csv")).unwrap();
+            let mut ticks_csv = TicksCsvWriter::new(create("ticks.csv")).unwrap();
+            let mut ticks = Vec::with_capacity(12_016);
+            while let Some(s) = fdm.step().unwrap() {
+                vehicle.write(&s).unwrap();
+                cueing.push(&s, |r| {
+                    ticks_csv.write(&r).unwrap();
+                    ticks.push(r);
+                });
+            }
+            vehicle.finish().unwrap();
+            ticks_csv.finish().unwrap();
+            ticks.len()
+        })
     });
     g.finish();
 }
