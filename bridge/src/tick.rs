@@ -154,11 +154,7 @@ impl<W: Write> TicksCsvWriter<W> {
         }
         self.f(d.pitch.w)?;
         self.f(d.roll.w)?;
-        for c in [
-            d.yaw.solution.case,
-            d.pitch.solution.case,
-            d.roll.solution.case,
-        ] {
+        for c in [d.yaw.case, d.pitch.case, d.roll.case] {
             self.s(kkt_name(c))?;
         }
         for v in [o.cmd.p1, o.cmd.p2, o.cmd.turntable] {

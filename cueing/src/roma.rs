@@ -80,6 +80,48 @@ pub struct Multipliers {
     pub target: f64,
 }
 
+impl Multipliers {
+    /// The multipliers with `mu` (dimensionless) on the constraint that
+    /// `case` names and 0 on every other one (all 0 for
+    /// [`KktCase::Interior`] and [`KktCase::Recovery`]): the inverse of
+    /// [`Multipliers::active`] for what [`solve`] and [`solve_tracking`]
+    /// return.
+    ///
+    /// ```
+    /// use cueing::roma::{KktCase, Multipliers};
+    /// let m = Multipliers::only(KktCase::Rate, 2.5);
+    /// assert_eq!(m.rate, 2.5);
+    /// assert_eq!(m.active(KktCase::Rate), 2.5);
+    /// assert_eq!(Multipliers::only(KktCase::Interior, 0.0), Multipliers::default());
+    /// ```
+    pub fn only(case: KktCase, mu: f64) -> Self {
+        let mut m = Multipliers::default();
+        match case {
+            KktCase::Position => m.position = mu,
+            KktCase::Rate => m.rate = mu,
+            KktCase::Acceleration => m.acceleration = mu,
+            KktCase::Braking => m.braking = mu,
+            KktCase::TargetBraking => m.target = mu,
+            KktCase::Interior | KktCase::Recovery => {}
+        }
+        m
+    }
+
+    /// The multiplier (dimensionless) of the constraint that `case` names;
+    /// 0 for [`KktCase::Interior`] and [`KktCase::Recovery`].
+    #[inline]
+    pub fn active(&self, case: KktCase) -> f64 {
+        match case {
+            KktCase::Position => self.position,
+            KktCase::Rate => self.rate,
+            KktCase::Acceleration => self.acceleration,
+            KktCase::Braking => self.braking,
+            KktCase::TargetBraking => self.target,
+            KktCase::Interior | KktCase::Recovery => 0.0,
+        }
+    }
+}
+
 /// The constraint intervals on the next angle `θ_(k+1)` of one axis, rad.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AxisConstraints {

@@ -27,7 +27,7 @@
 use crate::bounds::{Interval, Workspace};
 use crate::frames::{EulerPose, MotionInput};
 use crate::params::{Algorithm, CueingParams, ParamError};
-use crate::roma::{solve_tracking, AxisConstraints, AxisSolution};
+use crate::roma::{solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
 use serde::Serialize;
 
@@ -37,6 +37,10 @@ use serde::Serialize;
 const PITCH_CORNER_MARGIN_RAD: f64 = 0.02;
 
 /// One axis's ROMA data for the step.
+///
+/// Compact on purpose (it is copied with every step's output): the
+/// solver's multipliers are all zero except the active one, so only that
+/// one is kept ([`AxisDiagnostics::multipliers`] gives the full set).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct AxisDiagnostics {
     /// Attitude target `b`, rad (pitch/roll: CLWF's `θ_att + θ_tilt`; yaw:
@@ -46,12 +50,41 @@ pub struct AxisDiagnostics {
     pub c: f64,
     /// Weight `W`, dimensionless (yaw and CLWF: 0).
     pub w: f64,
-    /// The solver's answer before the AWF (case, multipliers, feasible set).
-    pub solution: AxisSolution,
-    /// The constraint intervals on the next angle, rad.
-    pub constraints: AxisConstraints,
+    /// The solver's next angle `θ*_(k+1)` before the AWF, rad.
+    pub theta: f64,
+    /// The unconstrained optimum `(b + W·c)/(1 + W)`, rad.
+    pub unconstrained: f64,
+    /// The KKT multiplier of the active constraint, dimensionless (0 when
+    /// none is; see [`crate::roma::Multipliers`]).
+    pub mu: f64,
+    /// Which constraint was active (the KKT case).
+    pub case: KktCase,
     /// Whether the AWF changed this axis's proposal.
     pub awf_active: bool,
+}
+
+impl AxisDiagnostics {
+    /// The diagnostics of the solver's answer `s` for the targets `b`, `c`
+    /// (rad) and weight `w` (dimensionless).
+    #[inline]
+    fn new(b: f64, c: f64, w: f64, s: &AxisSolution, awf_active: bool) -> Self {
+        Self {
+            b,
+            c,
+            w,
+            theta: s.theta,
+            unconstrained: s.unconstrained,
+            mu: s.mu.active(s.case),
+            case: s.case,
+            awf_active,
+        }
+    }
+
+    /// All the KKT multipliers of the step, dimensionless (zero except the
+    /// active one), as [`crate::roma::solve_tracking`] returned them.
+    pub fn multipliers(&self) -> Multipliers {
+        Multipliers::only(self.case, self.mu)
+    }
 }
 
 /// Everything the step decided besides the pose.
@@ -193,15 +226,6 @@ impl Cueing {
             sane_rate(rl[0], p.limits.pitch_roll_rate_rad_s),
             sane_rate(rl[1], p.limits.pitch_roll_rate_rad_s),
         ];
-        let mut diag = StepDiagnostics {
-            input_rejected: rejected,
-            classical_command: cl.command,
-            onset_demand: cl.onset,
-            onset_unscaled: cl.onset_unscaled,
-            tilt: cl.tilt,
-            attitude: cl.attitude,
-            ..Default::default()
-        };
 
         // Yaw: YWF → ROMA → AWF.
         let (tz, tz_prev) = (self.cur[0], self.prev[0]);
@@ -240,15 +264,7 @@ impl Cueing {
         } else {
             (sz.theta, false)
         };
-        diag.ywf_active = ywf;
-        diag.yaw = AxisDiagnostics {
-            b: bz,
-            c: bz,
-            w: 0.0,
-            solution: sz,
-            constraints: kz,
-            awf_active: awf_z,
-        };
+        let dz = AxisDiagnostics::new(bz, bz, 0.0, &sz, awf_z);
 
         // Pitch, then roll (interval at the new yaw and the chosen pitch).
         // Near a pitch bound, pitch's interval must hold for every roll the
@@ -276,14 +292,8 @@ impl Cueing {
         }
         let roll_iv = ws.roll_interval(yaw, pitch);
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
-        diag.pitch = dp;
-        diag.roll = dr;
 
-        self.prev_target = [
-            sz.unconstrained,
-            dp.solution.unconstrained,
-            dr.solution.unconstrained,
-        ];
+        self.prev_target = [sz.unconstrained, dp.unconstrained, dr.unconstrained];
         let next = [yaw, pitch, roll];
         let mut rate = [0.0; 3];
         let mut acc = [0.0; 3];
@@ -301,7 +311,18 @@ impl Cueing {
                 p.head_height_pitch_m * acc[1],
                 -p.head_height_roll_m * acc[2],
             ],
-            diag,
+            diag: StepDiagnostics {
+                input_rejected: rejected,
+                classical_command: cl.command,
+                onset_demand: cl.onset,
+                onset_unscaled: cl.onset_unscaled,
+                tilt: cl.tilt,
+                attitude: cl.attitude,
+                yaw: dz,
+                pitch: dp,
+                roll: dr,
+                ywf_active: ywf,
+            },
         }
     }
 
@@ -342,16 +363,6 @@ impl Cueing {
         } else {
             (s.theta, false)
         };
-        (
-            x,
-            AxisDiagnostics {
-                b,
-                c,
-                w,
-                solution: s,
-                constraints: k,
-                awf_active: awf,
-            },
-        )
+        (x, AxisDiagnostics::new(b, c, w, &s, awf))
     }
 }

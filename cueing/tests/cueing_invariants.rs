@@ -251,7 +251,7 @@ fn pose_left_outside_moves_back_at_allowed_rate() {
             }
             let o = cue.step(&input(5.0, 0.0, 0.0, 0.0, 0.0), &ws);
             let x = o.pose.pitch;
-            saw_recovery |= o.diag.pitch.solution.case == cueing::roma::KktCase::Recovery;
+            saw_recovery |= o.diag.pitch.case == cueing::roma::KktCase::Recovery;
             assert!((x - th1).abs() <= r * (1.0 + 1e-9), "rate exceeded at {k}");
             assert!(
                 (x - 2.0 * th1 + th0).abs() <= a * (1.0 + 1e-9),

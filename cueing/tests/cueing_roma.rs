@@ -3,7 +3,7 @@
 //! and multipliers satisfy the KKT conditions K1–K4 (dissertation 3.3.1).
 
 use cueing::bounds::Interval;
-use cueing::roma::{solve, solve_tracking, AxisConstraints, AxisSolution, KktCase};
+use cueing::roma::{solve, solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use proptest::prelude::*;
 
 #[derive(Debug, Clone, Copy)]
@@ -168,6 +168,9 @@ proptest! {
     fn closed_form_is_the_constrained_optimum(c in case()) {
         let k = constraints(&c);
         let s = solve(c.b, c.c, c.w, &k);
+        // Only the active constraint has a multiplier (the stage's
+        // diagnostics keep just that one).
+        prop_assert_eq!(Multipliers::only(s.case, s.mu.active(s.case)), s.mu);
         let (lo, hi) = raw_bounds(&c);
         if lo <= hi {
             let x = brute_min(&c, lo, hi);
@@ -193,6 +196,7 @@ proptest! {
     fn tracking_variant_is_the_optimum_with_target_braking(c in case(), prev in -1.0..1.0f64) {
         let k = constraints(&c);
         let s = solve_tracking(c.b, c.c, c.w, &k, prev);
+        prop_assert_eq!(Multipliers::only(s.case, s.mu.active(s.case)), s.mu);
         let (lo, hi) = raw_bounds(&c);
         if lo > hi {
             return Ok(()); // infeasible states are covered by the test above
