@@ -173,6 +173,7 @@ impl AxisConstraints {
     ///
     /// A position interval with a NaN end is treated as "hold here"
     /// (`[θ_k, θ_k]`), so a broken workspace can never produce a NaN command.
+    #[inline]
     pub fn new(
         theta_k: f64,
         theta_km1: f64,
@@ -205,6 +206,7 @@ impl AxisConstraints {
     /// intersection (`true`) or a recovery point (`false`): acceleration,
     /// then rate, then position ∩ braking, each stage collapsing to its point
     /// nearest the next set when they do not meet.
+    #[inline]
     pub fn feasible_set(&self) -> (Interval, bool) {
         let mut s = self.acceleration;
         let mut ok = true;
@@ -308,6 +310,7 @@ fn sane_weight(w: f64) -> f64 {
 /// assert_eq!(s.case, KktCase::Acceleration);
 /// assert!((s.theta - 6e-4).abs() < 1e-15);
 /// ```
+#[inline]
 pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
     let w = sane_weight(w);
     let num = b + w * c;
@@ -373,6 +376,7 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
 /// let s = solve_tracking(0.01, 0.0, 0.0, &k, 0.01);
 /// assert!(s.theta < 0.004);
 /// ```
+#[inline]
 pub fn solve_tracking(
     b: f64,
     c: f64,
