@@ -147,7 +147,8 @@ impl Controller {
     /// Runs one control tick at time `t_s` on a platform-frame reference.
     pub fn tick(&mut self, t_s: f64, input: &MotionInput) -> TickOut {
         let cue = self.cueing.step(input, &self.seat);
-        let (target, ik_failed) = match self.seat.inverse(&cue.pose) {
+        // The cueing's pose with the sines and cosines its step computed.
+        let (target, ik_failed) = match self.seat.inverse_at(&self.cueing.pose_angles()) {
             Ok(m) => {
                 self.last_reachable = cue.pose;
                 (m, false)

@@ -6,7 +6,7 @@
 //! [`BoxWorkspace`] serves where the real kinematics are not wanted (tests,
 //! other platforms).
 
-use crate::frames::EulerPose;
+use crate::frames::{Angle, EulerPose, PoseAngles};
 use serde::{Deserialize, Serialize};
 
 /// A closed interval `[lo, hi]` (units given where it is used).
@@ -80,6 +80,25 @@ pub trait Workspace {
     fn rate_limits(&self, _pose: &EulerPose) -> [f64; 2] {
         [f64::INFINITY, f64::INFINITY]
     }
+    /// [`Workspace::pitch_interval`] (rad) with the angles as [`Angle`]s, so
+    /// that queries at the same yaw or roll share their sines and cosines;
+    /// must return exactly what `pitch_interval(yaw.rad(), roll.rad())` does.
+    #[inline]
+    fn pitch_interval_at(&self, yaw: &Angle, roll: &Angle) -> Interval {
+        self.pitch_interval(yaw.rad(), roll.rad())
+    }
+    /// [`Workspace::roll_interval`] (rad) with the angles as [`Angle`]s; must
+    /// return exactly what `roll_interval(yaw.rad(), pitch.rad())` does.
+    #[inline]
+    fn roll_interval_at(&self, yaw: &Angle, pitch: &Angle) -> Interval {
+        self.roll_interval(yaw.rad(), pitch.rad())
+    }
+    /// [`Workspace::rate_limits`] (rad/s) at a pose given as [`PoseAngles`];
+    /// must return exactly what `rate_limits(&pose.pose())` does.
+    #[inline]
+    fn rate_limits_at(&self, pose: &PoseAngles) -> [f64; 2] {
+        self.rate_limits(&pose.pose())
+    }
 }
 
 /// A box workspace: fixed, independent intervals per axis.
@@ -128,6 +147,18 @@ impl<W: Workspace + ?Sized> Workspace for &W {
     }
     fn rate_limits(&self, pose: &EulerPose) -> [f64; 2] {
         (**self).rate_limits(pose)
+    }
+    #[inline]
+    fn pitch_interval_at(&self, yaw: &Angle, roll: &Angle) -> Interval {
+        (**self).pitch_interval_at(yaw, roll)
+    }
+    #[inline]
+    fn roll_interval_at(&self, yaw: &Angle, pitch: &Angle) -> Interval {
+        (**self).roll_interval_at(yaw, pitch)
+    }
+    #[inline]
+    fn rate_limits_at(&self, pose: &PoseAngles) -> [f64; 2] {
+        (**self).rate_limits_at(pose)
     }
 }
 

@@ -10,6 +10,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 /// A 3-vector of `f64` (units given where it is used).
 pub type Vec3 = Vector3<f64>;
@@ -54,6 +55,100 @@ impl EulerPose {
     /// The rotation matrix `Rz(α) · Ry(β) · Rx(γ)` (body to platform frame).
     pub fn rotation(&self) -> Matrix3<f64> {
         rotation_zyx(self.yaw, self.pitch, self.roll)
+    }
+}
+
+/// An angle that computes its sine and cosine once, on first use, so that
+/// the several workspace and kinematics queries of one control tick at the
+/// same pose share them (the values are exactly `f64::sin_cos`'s).
+///
+/// ```
+/// use cueing::frames::Angle;
+/// let a = Angle::new(0.3);
+/// assert_eq!(a.sin_cos(), 0.3f64.sin_cos());
+/// assert_eq!(a.known_sin_cos(), Some(0.3f64.sin_cos()));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Angle {
+    /// The angle, rad.
+    rad: f64,
+    /// Its sine and cosine (dimensionless), once computed.
+    sin_cos: Cell<Option<(f64, f64)>>,
+}
+
+impl Angle {
+    /// The angle `rad` (rad); its sine and cosine are computed when first asked.
+    #[inline]
+    pub fn new(rad: f64) -> Self {
+        Self {
+            rad,
+            sin_cos: Cell::new(None),
+        }
+    }
+
+    /// The angle `rad` (rad) with `known`, its `rad.sin_cos()` if already
+    /// computed (it must be exactly that value).
+    #[inline]
+    pub fn with_known(rad: f64, known: Option<(f64, f64)>) -> Self {
+        debug_assert!(known.is_none_or(|k| k == rad.sin_cos() || rad.is_nan()));
+        Self {
+            rad,
+            sin_cos: Cell::new(known),
+        }
+    }
+
+    /// The angle, rad.
+    #[inline]
+    pub fn rad(&self) -> f64 {
+        self.rad
+    }
+
+    /// `(sin, cos)` of the angle (dimensionless), computed on the first call.
+    #[inline]
+    pub fn sin_cos(&self) -> (f64, f64) {
+        match self.sin_cos.get() {
+            Some(sc) => sc,
+            None => {
+                let sc = self.rad.sin_cos();
+                self.sin_cos.set(Some(sc));
+                sc
+            }
+        }
+    }
+
+    /// `(sin, cos)` (dimensionless) if already computed.
+    #[inline]
+    pub fn known_sin_cos(&self) -> Option<(f64, f64)> {
+        self.sin_cos.get()
+    }
+}
+
+/// The three angles of a pose, each an [`Angle`] (sine and cosine shared).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseAngles {
+    /// Yaw α, rad (as [`EulerPose::yaw`]).
+    pub yaw: Angle,
+    /// Pitch β, rad (as [`EulerPose::pitch`]).
+    pub pitch: Angle,
+    /// Roll γ, rad (as [`EulerPose::roll`]).
+    pub roll: Angle,
+}
+
+impl PoseAngles {
+    /// The angles of `pose`, rad, none of their sines computed yet.
+    #[inline]
+    pub fn new(pose: &EulerPose) -> Self {
+        Self {
+            yaw: Angle::new(pose.yaw),
+            pitch: Angle::new(pose.pitch),
+            roll: Angle::new(pose.roll),
+        }
+    }
+
+    /// The pose, rad.
+    #[inline]
+    pub fn pose(&self) -> EulerPose {
+        EulerPose::new(self.yaw.rad(), self.pitch.rad(), self.roll.rad())
     }
 }
 

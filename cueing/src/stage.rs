@@ -25,7 +25,7 @@
 //! `step` does no allocation, takes no locks and does no I/O.
 
 use crate::bounds::{Interval, Workspace};
-use crate::frames::{EulerPose, MotionInput};
+use crate::frames::{Angle, EulerPose, MotionInput, PoseAngles};
 use crate::params::{Algorithm, CueingParams, ParamError};
 use crate::roma::{solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
@@ -152,6 +152,8 @@ pub struct Cueing {
     started: bool,
     /// θ_k `[yaw, pitch, roll]`, rad.
     cur: [f64; 3],
+    /// `(sin, cos)` of each angle of θ_k (dimensionless), where computed.
+    cur_sin_cos: [Option<(f64, f64)>; 3],
     /// θ_(k−1), rad.
     prev: [f64; 3],
     /// Previous step's unconstrained optimum per axis, rad.
@@ -171,6 +173,7 @@ impl Cueing {
             clwf,
             started: false,
             cur: [0.0; 3],
+            cur_sin_cos: [None; 3],
             prev: [0.0; 3],
             prev_target: [0.0; 3],
             t2_over_l: [
@@ -193,11 +196,24 @@ impl Cueing {
         EulerPose::new(self.cur[0], self.cur[1], self.cur[2])
     }
 
+    /// The current commanded pose `θ_k` (rad) as [`PoseAngles`], with the
+    /// sines and cosines the step already computed for it: pass it to
+    /// [`crate::kinematics::X360::inverse_at`] rather than computing them again.
+    pub fn pose_angles(&self) -> PoseAngles {
+        let a = |i: usize| Angle::with_known(self.cur[i], self.cur_sin_cos[i]);
+        PoseAngles {
+            yaw: a(0),
+            pitch: a(1),
+            roll: a(2),
+        }
+    }
+
     /// Back to home at rest; the next finite input restarts the filters in
     /// steady state.
     pub fn reset(&mut self) {
         self.started = false;
         self.cur = [0.0; 3];
+        self.cur_sin_cos = [None; 3];
         self.prev = [0.0; 3];
         self.prev_target = [0.0; 3];
     }
@@ -209,6 +225,8 @@ impl Cueing {
         let p = &self.p;
         let t = p.period_s;
         let rejected = !input.is_finite();
+        // θ_k's sines and cosines, shared by the CLWF and every workspace query.
+        let here = self.pose_angles();
         let cl = if rejected {
             ClwfOutput::default()
         } else {
@@ -216,11 +234,11 @@ impl Cueing {
                 self.clwf.start(input);
                 self.started = true;
             }
-            self.clwf.step(input, self.cur[1], self.cur[2])
+            self.clwf.step_at(input, &here.pitch, &here.roll)
         };
         let roma = p.algorithm == Algorithm::Roma;
         let frac = p.washout.software_bound_fraction;
-        let rl = ws.rate_limits(&self.pose());
+        let rl = ws.rate_limits_at(&here);
         let sane_rate = |r: f64, lim: f64| if r.is_nan() { lim } else { r.min(lim).max(0.0) };
         let pr_rate = [
             sane_rate(rl[0], p.limits.pitch_roll_rate_rad_s),
@@ -274,7 +292,8 @@ impl Cueing {
         // outside. Away from the bounds the interval at the current roll
         // serves (it saves two workspace queries on most ticks).
         let r = self.cur[2];
-        let iv_here = ws.pitch_interval(yaw, r);
+        let yaw_at = Angle::new(yaw);
+        let iv_here = ws.pitch_interval_at(&yaw_at, &here.roll);
         let (mut pitch, mut dp) =
             self.axis(1, cl.command[1], cl.onset[0], iv_here, pr_rate[0], roma);
         if pitch - iv_here.lo < PITCH_CORNER_MARGIN_RAD
@@ -283,14 +302,23 @@ impl Cueing {
             let coast = 2.0 * r - self.prev[2];
             let reach = p.limits.pitch_roll_accel_rad_s2 * t * t;
             let (lo, hi) = ((coast - reach).min(r), (coast + reach).max(r));
+            // An end that is the current roll shares its sine and cosine.
+            let roll_at = |x: f64| {
+                if x.to_bits() == r.to_bits() {
+                    here.roll.clone()
+                } else {
+                    Angle::new(x)
+                }
+            };
             let both = ws
-                .pitch_interval(yaw, lo)
-                .intersect(&ws.pitch_interval(yaw, hi));
+                .pitch_interval_at(&yaw_at, &roll_at(lo))
+                .intersect(&ws.pitch_interval_at(&yaw_at, &roll_at(hi)));
             if !both.is_empty() {
                 (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], both, pr_rate[0], roma);
             }
         }
-        let roll_iv = ws.roll_interval(yaw, pitch);
+        let pitch_at = Angle::new(pitch);
+        let roll_iv = ws.roll_interval_at(&yaw_at, &pitch_at);
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
 
         self.prev_target = [sz.unconstrained, dp.unconstrained, dr.unconstrained];
@@ -303,6 +331,13 @@ impl Cueing {
         }
         self.prev = self.cur;
         self.cur = next;
+        // Every next step (CLWF, workspace) and the inverse kinematics need
+        // roll's sine and cosine; yaw's and pitch's as far as computed.
+        self.cur_sin_cos = [
+            yaw_at.known_sin_cos(),
+            pitch_at.known_sin_cos(),
+            Some(roll.sin_cos()),
+        ];
         CueingOutput {
             pose: EulerPose::new(yaw, pitch, roll),
             rate: EulerPose::new(rate[0], rate[1], rate[2]),

@@ -5,7 +5,7 @@
 
 use crate::bounds::Interval;
 use crate::filters::{HighPass2, HighPass3, LowPass2, RateLimiter};
-use crate::frames::{MotionInput, G0};
+use crate::frames::{Angle, MotionInput, G0};
 use crate::params::{CueingParams, ParamError};
 use crate::roma::braking_step;
 
@@ -126,6 +126,13 @@ impl Clwf {
     /// current cockpit angles (rad) used to map body rates to Euler rates.
     #[inline]
     pub fn step(&mut self, u: &MotionInput, pitch: f64, roll: f64) -> ClwfOutput {
+        self.step_at(u, &Angle::new(pitch), &Angle::new(roll))
+    }
+
+    /// [`Clwf::step`] with the cockpit angles as [`Angle`]s (rad), whose
+    /// sines and cosines the stage shares with the workspace queries.
+    #[inline]
+    pub fn step_at(&mut self, u: &MotionInput, pitch: &Angle, roll: &Angle) -> ClwfOutput {
         let f = &u.specific_force;
         let w = &u.angular_velocity;
         let raw = [self.onset[0].step(f.x), self.onset[1].step(f.y)];

@@ -230,6 +230,95 @@ impl Scalar for Dual {
     }
 }
 
+/// Forward-mode dual number with two derivatives `v + d₀·ε₀ + d₁·ε₁`: the
+/// derivatives along two angles in one pass. Each lane follows exactly the
+/// arithmetic of [`Dual`], so lane `i` is bit for bit the [`Dual`] seeded
+/// with that lane's derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Dual2 {
+    pub v: f64,
+    pub d: [f64; 2],
+}
+
+impl Dual2 {
+    #[inline(always)]
+    pub fn new(v: f64, d: [f64; 2]) -> Self {
+        Self { v, d }
+    }
+}
+
+impl Add for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn add(self, o: Dual2) -> Dual2 {
+        Dual2::new(self.v + o.v, [self.d[0] + o.d[0], self.d[1] + o.d[1]])
+    }
+}
+impl Sub for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn sub(self, o: Dual2) -> Dual2 {
+        Dual2::new(self.v - o.v, [self.d[0] - o.d[0], self.d[1] - o.d[1]])
+    }
+}
+impl Mul for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    #[allow(clippy::suspicious_arithmetic_impl)] // the product rule
+    fn mul(self, o: Dual2) -> Dual2 {
+        let d = |i: usize| self.v * o.d[i] + self.d[i] * o.v;
+        Dual2::new(self.v * o.v, [d(0), d(1)])
+    }
+}
+impl Div for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn div(self, o: Dual2) -> Dual2 {
+        let inv = 1.0 / o.v;
+        let d = |i: usize| (self.d[i] * o.v - self.v * o.d[i]) * inv * inv;
+        Dual2::new(self.v * inv, [d(0), d(1)])
+    }
+}
+impl Neg for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn neg(self) -> Dual2 {
+        Dual2::new(-self.v, [-self.d[0], -self.d[1]])
+    }
+}
+impl Mul<f64> for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn mul(self, k: f64) -> Dual2 {
+        Dual2::new(self.v * k, [self.d[0] * k, self.d[1] * k])
+    }
+}
+impl Add<f64> for Dual2 {
+    type Output = Dual2;
+    #[inline(always)]
+    fn add(self, k: f64) -> Dual2 {
+        Dual2::new(self.v + k, self.d)
+    }
+}
+impl Scalar for Dual2 {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self.v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        let d = |i: usize| if s > 0.0 { self.d[i] / (2.0 * s) } else { 0.0 };
+        Dual2::new(s, [d(0), d(1)])
+    }
+    #[inline(always)]
+    fn rsqrt(self) -> Self {
+        let y = 1.0 / self.v.sqrt();
+        let d = |i: usize| -0.5 * self.d[i] * y * y * y;
+        Dual2::new(y, [d(0), d(1)])
+    }
+}
+
 /// Truncated Taylor series `Σ c_k·t^k`, k < N, of a quantity along one
 /// angle (`c_k` = k-th derivative / k!): the slider positions and their first
 /// N − 1 derivatives in one pass, for the workspace's edge predictions.

@@ -25,9 +25,9 @@
 use super::geometry::sigma;
 use super::x2::{base_dirs, positions_from_dirs, BaseAngles, X2};
 use super::x360::{cockpit_dirs, X360};
-use super::{Dual, Jet, Scalar};
+use super::{Dual, Dual2, Jet, Scalar};
 use crate::bounds::{Interval, Workspace};
-use crate::frames::EulerPose;
+use crate::frames::{Angle, EulerPose, PoseAngles};
 
 /// The empty interval `[+∞, −∞]` returned when no angle is reachable.
 pub const EMPTY_INTERVAL: Interval = Interval {
@@ -553,8 +553,8 @@ impl X360 {
     }
 
     /// The reachable interval along one cockpit axis.
-    fn axis_interval(&self, yaw: f64, fixed: f64, along_roll: bool) -> Interval {
-        if !(yaw.is_finite() && fixed.is_finite()) {
+    fn axis_interval(&self, yaw: &Angle, fixed: &Angle, along_roll: bool) -> Interval {
+        if !(yaw.rad().is_finite() && fixed.rad().is_finite()) {
             return EMPTY_INTERVAL;
         }
         let (sa, ca) = yaw.sin_cos();
@@ -707,26 +707,38 @@ impl X360 {
     /// `[0, 0]` when a link cannot reach its rail at `pose` or the pose is
     /// tilted beyond [`X2::tilt_limit`].
     pub fn axis_rate_limits(&self, pose: &EulerPose) -> [f64; 2] {
-        if !pose.is_finite() {
+        self.axis_rate_limits_at(&PoseAngles::new(pose))
+    }
+
+    /// [`X360::axis_rate_limits`] (rad/s) with the pose's sines and cosines
+    /// shared: both derivatives come from one pass of a two-lane dual number
+    /// (each lane the single-derivative probe along its axis).
+    pub fn axis_rate_limits_at(&self, pose: &PoseAngles) -> [f64; 2] {
+        if !pose.pose().is_finite() {
             return [0.0, 0.0];
         }
         let (sa, ca) = pose.yaw.sin_cos();
+        let (sp, cp) = pose.pitch.sin_cos();
+        let (sr, cr) = pose.roll.sin_cos();
+        // Lane 0 along pitch, lane 1 along roll (d/dx sin x = cos x, ...).
+        let sb = Dual2::new(sp, [cp * 1.0, 0.0]);
+        let cb = Dual2::new(cp, [-sp * 1.0, 0.0]);
+        let sg = Dual2::new(sr, [0.0, cr * 1.0]);
+        let cg = Dual2::new(cr, [0.0, -sr * 1.0]);
+        if !(cb.v * cg.v > self.x2().cos_tilt_limit()) {
+            // Beyond the tilt of the workspace connected to home.
+            return [0.0, 0.0];
+        }
+        let g = self.geometry();
+        let (d, z) = cockpit_dirs(g, sa, ca, sb, cb, sg, cg);
+        let Ok(p) = positions_from_dirs(g, d, z) else {
+            return [0.0, 0.0];
+        };
         let v = self.slider_speed();
         let mut out = [0.0; 2];
-        for (k, (x, fixed, along_roll)) in [
-            (pose.pitch, pose.roll, false),
-            (pose.roll, pose.pitch, true),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            match self.probe(sa, ca, x, fixed.sin_cos(), along_roll) {
-                Some(pr) => {
-                    let m = pr.dp[0].abs().max(pr.dp[1].abs());
-                    out[k] = if m > 0.0 { v / m } else { f64::INFINITY };
-                }
-                None => return [0.0, 0.0],
-            }
+        for (k, o) in out.iter_mut().enumerate() {
+            let m = p[0].d[k].abs().max(p[1].d[k].abs());
+            *o = if m > 0.0 { v / m } else { f64::INFINITY };
         }
         out
     }
@@ -746,11 +758,11 @@ impl X360 {
 impl Workspace for X360 {
     #[inline]
     fn pitch_interval(&self, yaw: f64, roll: f64) -> Interval {
-        self.axis_interval(yaw, roll, false)
+        self.axis_interval(&Angle::new(yaw), &Angle::new(roll), false)
     }
     #[inline]
     fn roll_interval(&self, yaw: f64, pitch: f64) -> Interval {
-        self.axis_interval(yaw, pitch, true)
+        self.axis_interval(&Angle::new(yaw), &Angle::new(pitch), true)
     }
     fn yaw_interval(&self) -> Interval {
         self.geometry().turntable_range()
@@ -758,6 +770,18 @@ impl Workspace for X360 {
     #[inline]
     fn rate_limits(&self, pose: &EulerPose) -> [f64; 2] {
         self.axis_rate_limits(pose)
+    }
+    #[inline]
+    fn pitch_interval_at(&self, yaw: &Angle, roll: &Angle) -> Interval {
+        self.axis_interval(yaw, roll, false)
+    }
+    #[inline]
+    fn roll_interval_at(&self, yaw: &Angle, pitch: &Angle) -> Interval {
+        self.axis_interval(yaw, pitch, true)
+    }
+    #[inline]
+    fn rate_limits_at(&self, pose: &PoseAngles) -> [f64; 2] {
+        self.axis_rate_limits_at(pose)
     }
 }
 
@@ -773,6 +797,85 @@ mod tests {
             assert!((0.3 * x.cos() - 0.4 * x.sin() - 0.1).abs() < 1e-14);
         }
         assert_eq!(trig_roots(0.3, 0.4, 0.6).1, 0);
+    }
+
+    /// The rate limits one axis at a time, each from its own
+    /// single-derivative probe (what the two-lane pass must equal).
+    fn rate_limits_by_probes(seat: &X360, pose: &EulerPose) -> [f64; 2] {
+        if !pose.is_finite() {
+            return [0.0, 0.0];
+        }
+        let (sa, ca) = pose.yaw.sin_cos();
+        let mut out = [0.0; 2];
+        for (k, (x, fixed, along_roll)) in [
+            (pose.pitch, pose.roll, false),
+            (pose.roll, pose.pitch, true),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            match seat.probe(sa, ca, x, fixed.sin_cos(), along_roll) {
+                Some(pr) => {
+                    let m = pr.dp[0].abs().max(pr.dp[1].abs());
+                    out[k] = if m > 0.0 {
+                        seat.slider_speed() / m
+                    } else {
+                        f64::INFINITY
+                    };
+                }
+                None => return [0.0, 0.0],
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn two_lane_rate_limits_equal_the_single_axis_probes_bit_for_bit() {
+        let seat = X360::table1();
+        let mut n_inside = 0;
+        for iy in 0..41 {
+            for ip in 0..41 {
+                for ir in 0..41 {
+                    let pose = EulerPose::new(
+                        -3.5 + 7.0 * iy as f64 / 40.0,
+                        -0.8 + 1.6 * ip as f64 / 40.0,
+                        -0.8 + 1.6 * ir as f64 / 40.0,
+                    );
+                    let want = rate_limits_by_probes(&seat, &pose);
+                    let got = seat.axis_rate_limits(&pose);
+                    assert_eq!(want.map(f64::to_bits), got.map(f64::to_bits), "{pose:?}");
+                    n_inside += (got[0] > 0.0) as usize;
+                }
+            }
+        }
+        assert!(n_inside > 1000, "{n_inside}");
+        for bad in [f64::NAN, f64::INFINITY] {
+            let pose = EulerPose::new(0.1, bad, 0.0);
+            assert_eq!(seat.axis_rate_limits(&pose), [0.0, 0.0]);
+        }
+    }
+
+    #[test]
+    fn shared_angles_give_the_same_answers() {
+        let seat = X360::table1();
+        for k in 0..200 {
+            let t = k as f64 / 200.0;
+            let pose = EulerPose::new(-3.0 + 6.0 * t, 0.3 * (7.0 * t).sin(), 0.3 * (5.0 * t).cos());
+            // Sines computed beforehand (as the stage shares them) or not.
+            let fresh = PoseAngles::new(&pose);
+            let used = PoseAngles::new(&pose);
+            used.yaw.sin_cos();
+            used.pitch.sin_cos();
+            used.roll.sin_cos();
+            for a in [&fresh, &used] {
+                let pi = seat.pitch_interval_at(&a.yaw, &a.roll);
+                let ri = seat.roll_interval_at(&a.yaw, &a.pitch);
+                assert_eq!(pi, seat.pitch_interval(pose.yaw, pose.roll));
+                assert_eq!(ri, seat.roll_interval(pose.yaw, pose.pitch));
+                assert_eq!(seat.rate_limits_at(a), seat.rate_limits(&pose));
+                assert_eq!(seat.inverse_at(a), seat.inverse(&pose));
+            }
+        }
     }
 
     #[test]

@@ -11,7 +11,7 @@
 use super::geometry::{Geometry, GeometryError};
 use super::x2::{check_stroke, positions_from_dirs, BaseAngles, X2};
 use super::{unwrap_near, KinematicsError, Scalar};
-use crate::frames::{rotation_zyx, EulerPose};
+use crate::frames::{rotation_zyx, EulerPose, PoseAngles};
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 
@@ -172,13 +172,22 @@ impl X360 {
     /// it avoids the inverse trigonometry of [`X360::split`] for the sliders.
     #[inline]
     pub fn inverse(&self, pose: &EulerPose) -> Result<MotorCommand, KinematicsError> {
+        self.inverse_at(&PoseAngles::new(pose))
+    }
+
+    /// [`X360::inverse`] at a pose given as [`PoseAngles`], so that sines and
+    /// cosines already computed for it (by the cueing's workspace queries)
+    /// are not computed again.
+    #[inline]
+    pub fn inverse_at(&self, angles: &PoseAngles) -> Result<MotorCommand, KinematicsError> {
+        let pose = angles.pose();
         if !pose.is_finite() {
             return Err(KinematicsError::NotFinite);
         }
         let g = self.geometry();
-        let (sa, ca) = pose.yaw.sin_cos();
-        let (sb, cb) = pose.pitch.sin_cos();
-        let (sg, cg) = pose.roll.sin_cos();
+        let (sa, ca) = angles.yaw.sin_cos();
+        let (sb, cb) = angles.pitch.sin_cos();
+        let (sg, cg) = angles.roll.sin_cos();
         let nz = cb * cg;
         if !(nz > 0.0) {
             return Err(KinematicsError::TiltBeyondRange {
