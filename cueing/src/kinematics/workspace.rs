@@ -307,6 +307,89 @@ fn dirs_from_normal<T: Scalar>(g: &super::Geometry, nx: T, ny: T, nz: T) -> ([T;
     ([base - a, base + a], [zc - b, zc + b])
 }
 
+/// What [`X360::series_ends`] knows about both ends once the series
+/// predicted them: the residual series `r[i][j]` of slider `i` toward end
+/// `j` (0 down, 1 up the axis), the stroke end `ends[i][j]` (m) it meets
+/// there and its `k_end` (m), the slider `active[j]` that meets it first,
+/// and the geometry (m) and tilt bound (dimensionless) the checks need.
+struct EndRounds<'a> {
+    r: &'a [[[f64; SERIES]; 2]; 2],
+    ends: &'a [[f64; 2]; 2],
+    k_ends: &'a [[f64; 2]; 2],
+    active: [usize; 2],
+    h: f64,
+    u: f64,
+    lo: f64,
+    hi: f64,
+    k_lo: f64,
+    k_hi: f64,
+    k0: f64,
+    cos_tilt: f64,
+}
+
+impl EndRounds<'_> {
+    /// One exact probe `pr` at `x` (rad) for end `j` and its cubic
+    /// correction: the end (`Ok(Some)`, rad), a failed check (`Ok(None)`),
+    /// or the corrected point to probe again (`Err`, rad).
+    #[inline(always)]
+    fn round(
+        &self,
+        j: usize,
+        x: f64,
+        pr: Option<([Dual; 2], [Dual; 2], f64)>,
+    ) -> Result<Option<f64>, f64> {
+        let Some((d, z, nz)) = pr else {
+            return Ok(None);
+        };
+        let dir = if j == 0 { -1.0 } else { 1.0 };
+        let (h, u, lo, hi) = (self.h, self.u, self.lo, self.hi);
+        let (a, o) = (self.active[j], 1 - self.active[j]);
+        let c = &self.r[a][j];
+        let e = self.ends[a][j];
+        // Residual and slope, exact; curvature from the series.
+        let res = h * z[a].v - e * d[a].v + self.k_ends[a][j];
+        let d1 = h * z[a].d - e * d[a].d;
+        if !(d1 * c[0] * dir < 0.0) {
+            return Ok(None);
+        }
+        let m2 = 2.0 * c[2] + x * (6.0 * c[3] + x * (12.0 * c[4] + x * 20.0 * c[5]));
+        let m3 = 6.0 * c[3] + x * (24.0 * c[4] + x * 60.0 * c[5]);
+        let inv = 1.0 / d1;
+        let mut dx = -res * inv;
+        for _ in 0..2 {
+            dx = -(res + dx * dx * (0.5 * m2 + dx * m3 * (1.0 / 6.0))) * inv;
+        }
+        if !(dx.abs() < ACCEPT_STEP) {
+            // Not yet exact: probe again at the corrected point.
+            if !(dx.abs() < MAX_SERIES_STEP) {
+                return Ok(None);
+            }
+            return Err(x + dx);
+        }
+        let end = x + dx;
+        if !(end.abs() < SEARCH_LIMIT && nz - dx.abs() > self.cos_tilt) {
+            return Ok(None);
+        }
+        // At the end: both links reach their rails and the other
+        // slider is strictly inside (both residuals clear of 0).
+        let margin = 1e-10;
+        let di = [d[0].v + d[0].d * dx, d[1].v + d[1].d * dx];
+        let zi = [z[0].v + z[0].d * dx, z[1].v + z[1].d * dx];
+        for i in 0..2 {
+            let qe = u * di[i];
+            if !(qe * qe - 2.0 * h * u * zi[i] + self.k0 > margin) {
+                return Ok(None);
+            }
+        }
+        let r_hi = h * zi[o] - hi * di[o] + self.k_hi;
+        let r_lo = h * zi[o] - lo * di[o] + self.k_lo;
+        if !(r_hi > margin && r_lo < -margin) {
+            return Ok(None);
+        }
+        Ok(Some(end))
+    }
+}
+
 impl X360 {
     /// Slider positions and derivatives along cockpit pitch (`along_roll ==
     /// false`) or roll at the cockpit angles `(yaw, pitch, roll)`.
@@ -427,26 +510,35 @@ impl X360 {
     fn series_ends(
         &self,
         s: &AxisSeries,
-        probe: impl Fn(f64) -> Option<([Dual; 2], [Dual; 2], f64)>,
+        sa: f64,
+        ca: f64,
+        fixed: (f64, f64),
+        along_roll: bool,
     ) -> [Option<f64>; 2] {
         let gp = self.geometry().params();
         let (h, u, l) = (gp.pivot_height, gp.plate_radius, gp.link_length);
         let (lo, hi) = (gp.p_min, gp.p_max);
         let k_end = |e: f64| (h * h + u * u + e * e - l * l) / (2.0 * u);
+        let (k_lo, k_hi) = (k_end(lo), k_end(hi));
         // Residual series (in x) of slider i at the end it meets going down
         // (r[i][0]) and going up (r[i][1]) the axis; sign of p_i' = sign of
-        // p_i·d_i' − h·z_i'.
+        // p_i·d_i' − h·z_i'. `k_ends` holds `k_end` of each of those ends.
         let mut r = [[[0.0; SERIES]; 2]; 2];
         let mut ends = [[0.0; 2]; 2];
+        let mut k_ends = [[0.0; 2]; 2];
         for i in 0..2 {
             let rising = s.p[i] * s.d[i][1] - h * s.z[i][1] > 0.0;
-            ends[i] = if rising { [lo, hi] } else { [hi, lo] };
+            (ends[i], k_ends[i]) = if rising {
+                ([lo, hi], [k_lo, k_hi])
+            } else {
+                ([hi, lo], [k_hi, k_lo])
+            };
             for j in 0..2 {
                 let e = ends[i][j];
                 for (k, rk) in r[i][j].iter_mut().enumerate() {
                     *rk = h * s.z[i][k] - e * s.d[i][k];
                 }
-                r[i][j][0] += k_end(e);
+                r[i][j][0] += k_ends[i][j];
             }
         }
         // The nearest predicted root on each side: x = w·(1 + …) by series
@@ -485,69 +577,52 @@ impl X360 {
             }
         }
         let k0 = l * l - h * h - u * u;
+        // Where end j's exact probes start, if its prediction can be used.
+        let first = |j: usize| -> Option<f64> {
+            let x1 = x1[j];
+            if !(x1.abs() < SEARCH_LIMIT) {
+                return None;
+            }
+            // Halfway there, the series keeps the other slider inside.
+            let ro = &r[1 - active[j]][j];
+            if !(horner(ro, 0.5 * x1).0 * ro[0] > 0.0) {
+                return None;
+            }
+            Some(x1)
+        };
+        let ctx = EndRounds {
+            r: &r,
+            ends: &ends,
+            k_ends: &k_ends,
+            active,
+            h,
+            u,
+            lo,
+            hi,
+            k_lo,
+            k_hi,
+            k0,
+            cos_tilt: self.x2().cos_tilt_limit(),
+        };
+        // Both ends' first probes side by side (independent), then their
+        // corrections; a further probe only where one is not yet exact.
+        let x = [first(0), first(1)];
+        let probe = |x: Option<f64>| x.and_then(|x| self.dirs_probe(sa, ca, x, fixed, along_roll));
+        let pr = [probe(x[0]), probe(x[1])];
         let mut out = [None; 2];
-        for (j, dir) in [(0, -1.0), (1, 1.0)] {
-            out[j] = (|| {
-                let x1 = x1[j];
-                if !(x1.abs() < SEARCH_LIMIT) {
-                    return None;
+        for j in 0..2 {
+            let Some(x) = x[j] else { continue };
+            let mut step = ctx.round(j, x, pr[j]);
+            let mut probes = 1;
+            while let Err(x) = step {
+                if probes == MAX_SERIES_PROBES {
+                    step = Ok(None);
+                    break;
                 }
-                let (a, o) = (active[j], 1 - active[j]);
-                // Halfway there, the series keeps the other slider inside.
-                let ro = &r[o][j];
-                if !(horner(ro, 0.5 * x1).0 * ro[0] > 0.0) {
-                    return None;
-                }
-                let c = &r[a][j];
-                let e = ends[a][j];
-                let mut x = x1;
-                for _ in 0..MAX_SERIES_PROBES {
-                    let (d, z, nz) = probe(x)?;
-                    // Residual and slope, exact; curvature from the series.
-                    let res = h * z[a].v - e * d[a].v + k_end(e);
-                    let d1 = h * z[a].d - e * d[a].d;
-                    if !(d1 * c[0] * dir < 0.0) {
-                        return None;
-                    }
-                    let m2 = 2.0 * c[2] + x * (6.0 * c[3] + x * (12.0 * c[4] + x * 20.0 * c[5]));
-                    let m3 = 6.0 * c[3] + x * (24.0 * c[4] + x * 60.0 * c[5]);
-                    let inv = 1.0 / d1;
-                    let mut dx = -res * inv;
-                    for _ in 0..2 {
-                        dx = -(res + dx * dx * (0.5 * m2 + dx * m3 * (1.0 / 6.0))) * inv;
-                    }
-                    if !(dx.abs() < ACCEPT_STEP) {
-                        // Not yet exact: probe again at the corrected point.
-                        if !(dx.abs() < MAX_SERIES_STEP) {
-                            return None;
-                        }
-                        x += dx;
-                        continue;
-                    }
-                    let end = x + dx;
-                    if !(end.abs() < SEARCH_LIMIT && nz - dx.abs() > self.x2().cos_tilt_limit()) {
-                        return None;
-                    }
-                    // At the end: both links reach their rails and the other
-                    // slider is strictly inside (both residuals clear of 0).
-                    let margin = 1e-10;
-                    let di = [d[0].v + d[0].d * dx, d[1].v + d[1].d * dx];
-                    let zi = [z[0].v + z[0].d * dx, z[1].v + z[1].d * dx];
-                    for i in 0..2 {
-                        let qe = u * di[i];
-                        if !(qe * qe - 2.0 * h * u * zi[i] + k0 > margin) {
-                            return None;
-                        }
-                    }
-                    let r_hi = h * zi[o] - hi * di[o] + k_end(hi);
-                    let r_lo = h * zi[o] - lo * di[o] + k_end(lo);
-                    if !(r_hi > margin && r_lo < -margin) {
-                        return None;
-                    }
-                    return Some(end);
-                }
-                None
-            })();
+                step = ctx.round(j, x, probe(Some(x)));
+                probes += 1;
+            }
+            out[j] = step.unwrap_or(None);
         }
         out
     }
@@ -563,8 +638,7 @@ impl X360 {
         if let Some(series) = self.series_at_zero(sa, ca, fixed, along_roll) {
             // The usual case: 0 is reachable and the series there predicts
             // both ends closely; one exact probe per end finishes them.
-            let dirs = |x: f64| self.dirs_probe(sa, ca, x, fixed, along_roll);
-            let [lo, hi] = self.series_ends(&series, dirs);
+            let [lo, hi] = self.series_ends(&series, sa, ca, fixed, along_roll);
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 return Interval::new(lo, hi);
             }
