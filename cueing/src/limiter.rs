@@ -95,6 +95,10 @@ pub struct AxisLimiter {
     position: f64,
     velocity: f64,
     limited: bool,
+    /// Distance to an end (m or rad) from which on the braking envelope
+    /// cannot bind: [`AxisLimiter::braking_speed`] is then above `v_max`
+    /// whatever its rounding (see [`AxisLimiter::free_distance`]).
+    free_distance: f64,
 }
 
 impl AxisLimiter {
@@ -115,7 +119,22 @@ impl AxisLimiter {
             position: start,
             velocity: 0.0,
             limited: false,
+            free_distance: Self::free_distance(&limits, period),
         })
+    }
+
+    /// A distance `D` (m or rad) such that `braking_speed(d) > v_max` for
+    /// every `d ≥ D`, so that the envelope `min(·, braking_speed(d))` leaves
+    /// a velocity bound of at most `v_max` unchanged and need not be
+    /// computed.
+    ///
+    /// For any whole `n ≥ 0`, `d/(T(n+1)) + a·T·n/2 ≥ √(2ad) − a·T/2` (the
+    /// minimum over real `n`), whichever `n` the rounded `floor` picks; so
+    /// `D = (v_max + a·T/2)²/(2a)`, widened by 1e-9 relative, leaves the
+    /// rounded speed (a few ulp off) above `v_max` by ~4e-10 relative.
+    fn free_distance(l: &AxisLimits, period: f64) -> f64 {
+        let half_step = 0.5 * l.a_max * period;
+        (l.v_max + half_step).powi(2) / (2.0 * l.a_max) * (1.0 + 1e-9)
     }
 
     /// The limits in force.
@@ -186,10 +205,15 @@ impl AxisLimiter {
         // remaining distance, so stopping stays possible).
         let mut lo = (self.velocity - dv).max(-l.v_max);
         let mut hi = (self.velocity + dv).min(l.v_max);
-        let up = self.braking_speed(l.max - self.position);
-        let down = self.braking_speed(self.position - l.min);
-        hi = hi.min(up);
-        lo = lo.max(-down);
+        // Far from an end the envelope is above v_max (see
+        // `free_distance`) and would change nothing.
+        let (to_max, to_min) = (l.max - self.position, self.position - l.min);
+        if to_max < self.free_distance {
+            hi = hi.min(self.braking_speed(to_max));
+        }
+        if to_min < self.free_distance {
+            lo = lo.max(-self.braking_speed(to_min));
+        }
         let v = if lo <= hi {
             wanted.clamp(lo, hi)
         } else {
@@ -297,7 +321,52 @@ mod tests {
         assert!(AxisLimiter::new(limits(), 0.0, 0.25).is_err());
     }
 
+    /// `step` with the braking envelope always computed (no shortcut).
+    fn step_full(ax: &mut AxisLimiter, target: f64) -> f64 {
+        let l = ax.limits;
+        let t = ax.period;
+        let dv = l.a_max * t;
+        let wanted = if target.is_finite() {
+            (target.clamp(l.min, l.max) - ax.position) / t
+        } else {
+            0.0
+        };
+        let mut lo = (ax.velocity - dv).max(-l.v_max);
+        let mut hi = (ax.velocity + dv).min(l.v_max);
+        hi = hi.min(ax.braking_speed(l.max - ax.position));
+        lo = lo.max(-ax.braking_speed(ax.position - l.min));
+        let v = if lo <= hi {
+            wanted.clamp(lo, hi)
+        } else {
+            (if wanted > hi { hi } else { lo }).clamp(-l.v_max, l.v_max)
+        };
+        let next = (ax.position + v * t).clamp(l.min, l.max);
+        ax.velocity = (next - ax.position) / t;
+        ax.position = next;
+        next
+    }
+
     proptest::proptest! {
+        #[test]
+        fn skipping_a_far_envelope_changes_nothing(
+            min in -1.0f64..1.0,
+            span in 0.001f64..2.0,
+            v_max in 0.01f64..10.0,
+            a_max in 0.1f64..100.0,
+            period in prop_oneof![Just(0.01f64), Just(0.001f64), 0.0005f64..0.02],
+            targets in proptest::collection::vec(
+                prop_oneof![-50.0f64..50.0, Just(f64::NAN), Just(f64::INFINITY)], 1..400),
+        ) {
+            let l = AxisLimits { min, max: min + span, v_max, a_max };
+            let mut ax = AxisLimiter::new(l, period, min + 0.5 * span).unwrap();
+            let mut full = ax;
+            for t in targets {
+                let (a, b) = (ax.step(t), step_full(&mut full, t));
+                proptest::prop_assert_eq!(a.to_bits(), b.to_bits());
+                proptest::prop_assert_eq!(ax.velocity().to_bits(), full.velocity.to_bits());
+            }
+        }
+
         #[test]
         fn any_targets_any_limits_stay_within(
             min in -1.0f64..1.0,
