@@ -628,6 +628,7 @@ impl X360 {
     }
 
     /// The reachable interval along one cockpit axis.
+    #[inline(always)]
     fn axis_interval(&self, yaw: &Angle, fixed: &Angle, along_roll: bool) -> Interval {
         if !(yaw.rad().is_finite() && fixed.rad().is_finite()) {
             return EMPTY_INTERVAL;
