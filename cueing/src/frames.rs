@@ -89,7 +89,7 @@ impl Angle {
     /// The angle `rad` (rad) with `known`, its `rad.sin_cos()` if already
     /// computed (it must be exactly that value).
     #[inline]
-    pub fn with_known(rad: f64, known: Option<(f64, f64)>) -> Self {
+    pub(crate) fn with_known(rad: f64, known: Option<(f64, f64)>) -> Self {
         debug_assert!(known.is_none_or(|k| k == rad.sin_cos() || rad.is_nan()));
         Self {
             rad,
