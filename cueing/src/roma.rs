@@ -80,6 +80,48 @@ pub struct Multipliers {
     pub target: f64,
 }
 
+impl Multipliers {
+    /// The multipliers with `mu` (dimensionless) on the constraint that
+    /// `case` names and 0 on every other one (all 0 for
+    /// [`KktCase::Interior`] and [`KktCase::Recovery`]): the inverse of
+    /// [`Multipliers::active`] for what [`solve`] and [`solve_tracking`]
+    /// return.
+    ///
+    /// ```
+    /// use cueing::roma::{KktCase, Multipliers};
+    /// let m = Multipliers::only(KktCase::Rate, 2.5);
+    /// assert_eq!(m.rate, 2.5);
+    /// assert_eq!(m.active(KktCase::Rate), 2.5);
+    /// assert_eq!(Multipliers::only(KktCase::Interior, 0.0), Multipliers::default());
+    /// ```
+    pub fn only(case: KktCase, mu: f64) -> Self {
+        let mut m = Multipliers::default();
+        match case {
+            KktCase::Position => m.position = mu,
+            KktCase::Rate => m.rate = mu,
+            KktCase::Acceleration => m.acceleration = mu,
+            KktCase::Braking => m.braking = mu,
+            KktCase::TargetBraking => m.target = mu,
+            KktCase::Interior | KktCase::Recovery => {}
+        }
+        m
+    }
+
+    /// The multiplier (dimensionless) of the constraint that `case` names;
+    /// 0 for [`KktCase::Interior`] and [`KktCase::Recovery`].
+    #[inline]
+    pub fn active(&self, case: KktCase) -> f64 {
+        match case {
+            KktCase::Position => self.position,
+            KktCase::Rate => self.rate,
+            KktCase::Acceleration => self.acceleration,
+            KktCase::Braking => self.braking,
+            KktCase::TargetBraking => self.target,
+            KktCase::Interior | KktCase::Recovery => 0.0,
+        }
+    }
+}
+
 /// The constraint intervals on the next angle `θ_(k+1)` of one axis, rad.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AxisConstraints {
@@ -131,6 +173,7 @@ impl AxisConstraints {
     ///
     /// A position interval with a NaN end is treated as "hold here"
     /// (`[θ_k, θ_k]`), so a broken workspace can never produce a NaN command.
+    #[inline]
     pub fn new(
         theta_k: f64,
         theta_km1: f64,
@@ -163,6 +206,7 @@ impl AxisConstraints {
     /// intersection (`true`) or a recovery point (`false`): acceleration,
     /// then rate, then position ∩ braking, each stage collapsing to its point
     /// nearest the next set when they do not meet.
+    #[inline]
     pub fn feasible_set(&self) -> (Interval, bool) {
         let mut s = self.acceleration;
         let mut ok = true;
@@ -266,6 +310,7 @@ fn sane_weight(w: f64) -> f64 {
 /// assert_eq!(s.case, KktCase::Acceleration);
 /// assert!((s.theta - 6e-4).abs() < 1e-15);
 /// ```
+#[inline]
 pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
     let w = sane_weight(w);
     let num = b + w * c;
@@ -331,6 +376,7 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
 /// let s = solve_tracking(0.01, 0.0, 0.0, &k, 0.01);
 /// assert!(s.theta < 0.004);
 /// ```
+#[inline]
 pub fn solve_tracking(
     b: f64,
     c: f64,

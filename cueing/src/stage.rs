@@ -25,9 +25,9 @@
 //! `step` does no allocation, takes no locks and does no I/O.
 
 use crate::bounds::{Interval, Workspace};
-use crate::frames::{EulerPose, MotionInput};
+use crate::frames::{Angle, EulerPose, MotionInput, PoseAngles};
 use crate::params::{Algorithm, CueingParams, ParamError};
-use crate::roma::{solve_tracking, AxisConstraints, AxisSolution};
+use crate::roma::{solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
 use serde::Serialize;
 
@@ -37,6 +37,10 @@ use serde::Serialize;
 const PITCH_CORNER_MARGIN_RAD: f64 = 0.02;
 
 /// One axis's ROMA data for the step.
+///
+/// Compact on purpose (it is copied with every step's output): the
+/// solver's multipliers are all zero except the active one, so only that
+/// one is kept ([`AxisDiagnostics::multipliers`] gives the full set).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct AxisDiagnostics {
     /// Attitude target `b`, rad (pitch/roll: CLWF's `θ_att + θ_tilt`; yaw:
@@ -46,12 +50,41 @@ pub struct AxisDiagnostics {
     pub c: f64,
     /// Weight `W`, dimensionless (yaw and CLWF: 0).
     pub w: f64,
-    /// The solver's answer before the AWF (case, multipliers, feasible set).
-    pub solution: AxisSolution,
-    /// The constraint intervals on the next angle, rad.
-    pub constraints: AxisConstraints,
+    /// The solver's next angle `θ*_(k+1)` before the AWF, rad.
+    pub theta: f64,
+    /// The unconstrained optimum `(b + W·c)/(1 + W)`, rad.
+    pub unconstrained: f64,
+    /// The KKT multiplier of the active constraint, dimensionless (0 when
+    /// none is; see [`crate::roma::Multipliers`]).
+    pub mu: f64,
+    /// Which constraint was active (the KKT case).
+    pub case: KktCase,
     /// Whether the AWF changed this axis's proposal.
     pub awf_active: bool,
+}
+
+impl AxisDiagnostics {
+    /// The diagnostics of the solver's answer `s` for the targets `b`, `c`
+    /// (rad) and weight `w` (dimensionless).
+    #[inline]
+    fn new(b: f64, c: f64, w: f64, s: &AxisSolution, awf_active: bool) -> Self {
+        Self {
+            b,
+            c,
+            w,
+            theta: s.theta,
+            unconstrained: s.unconstrained,
+            mu: s.mu.active(s.case),
+            case: s.case,
+            awf_active,
+        }
+    }
+
+    /// All the KKT multipliers of the step, dimensionless (zero except the
+    /// active one), as [`crate::roma::solve_tracking`] returned them.
+    pub fn multipliers(&self) -> Multipliers {
+        Multipliers::only(self.case, self.mu)
+    }
 }
 
 /// Everything the step decided besides the pose.
@@ -119,6 +152,8 @@ pub struct Cueing {
     started: bool,
     /// θ_k `[yaw, pitch, roll]`, rad.
     cur: [f64; 3],
+    /// `(sin, cos)` of each angle of θ_k (dimensionless), where computed.
+    cur_sin_cos: [Option<(f64, f64)>; 3],
     /// θ_(k−1), rad.
     prev: [f64; 3],
     /// Previous step's unconstrained optimum per axis, rad.
@@ -138,6 +173,7 @@ impl Cueing {
             clwf,
             started: false,
             cur: [0.0; 3],
+            cur_sin_cos: [None; 3],
             prev: [0.0; 3],
             prev_target: [0.0; 3],
             t2_over_l: [
@@ -160,11 +196,24 @@ impl Cueing {
         EulerPose::new(self.cur[0], self.cur[1], self.cur[2])
     }
 
+    /// The current commanded pose `θ_k` (rad) as [`PoseAngles`], with the
+    /// sines and cosines the step already computed for it: pass it to
+    /// [`crate::kinematics::X360::inverse_at`] rather than computing them again.
+    pub fn pose_angles(&self) -> PoseAngles {
+        let a = |i: usize| Angle::with_known(self.cur[i], self.cur_sin_cos[i]);
+        PoseAngles {
+            yaw: a(0),
+            pitch: a(1),
+            roll: a(2),
+        }
+    }
+
     /// Back to home at rest; the next finite input restarts the filters in
     /// steady state.
     pub fn reset(&mut self) {
         self.started = false;
         self.cur = [0.0; 3];
+        self.cur_sin_cos = [None; 3];
         self.prev = [0.0; 3];
         self.prev_target = [0.0; 3];
     }
@@ -176,6 +225,8 @@ impl Cueing {
         let p = &self.p;
         let t = p.period_s;
         let rejected = !input.is_finite();
+        // θ_k's sines and cosines, shared by the CLWF and every workspace query.
+        let here = self.pose_angles();
         let cl = if rejected {
             ClwfOutput::default()
         } else {
@@ -183,25 +234,16 @@ impl Cueing {
                 self.clwf.start(input);
                 self.started = true;
             }
-            self.clwf.step(input, self.cur[1], self.cur[2])
+            self.clwf.step_at(input, &here.pitch, &here.roll)
         };
         let roma = p.algorithm == Algorithm::Roma;
         let frac = p.washout.software_bound_fraction;
-        let rl = ws.rate_limits(&self.pose());
+        let rl = ws.rate_limits_at(&here);
         let sane_rate = |r: f64, lim: f64| if r.is_nan() { lim } else { r.min(lim).max(0.0) };
         let pr_rate = [
             sane_rate(rl[0], p.limits.pitch_roll_rate_rad_s),
             sane_rate(rl[1], p.limits.pitch_roll_rate_rad_s),
         ];
-        let mut diag = StepDiagnostics {
-            input_rejected: rejected,
-            classical_command: cl.command,
-            onset_demand: cl.onset,
-            onset_unscaled: cl.onset_unscaled,
-            tilt: cl.tilt,
-            attitude: cl.attitude,
-            ..Default::default()
-        };
 
         // Yaw: YWF → ROMA → AWF.
         let (tz, tz_prev) = (self.cur[0], self.prev[0]);
@@ -240,15 +282,7 @@ impl Cueing {
         } else {
             (sz.theta, false)
         };
-        diag.ywf_active = ywf;
-        diag.yaw = AxisDiagnostics {
-            b: bz,
-            c: bz,
-            w: 0.0,
-            solution: sz,
-            constraints: kz,
-            awf_active: awf_z,
-        };
+        let dz = AxisDiagnostics::new(bz, bz, 0.0, &sz, awf_z);
 
         // Pitch, then roll (interval at the new yaw and the chosen pitch).
         // Near a pitch bound, pitch's interval must hold for every roll the
@@ -258,7 +292,8 @@ impl Cueing {
         // outside. Away from the bounds the interval at the current roll
         // serves (it saves two workspace queries on most ticks).
         let r = self.cur[2];
-        let iv_here = ws.pitch_interval(yaw, r);
+        let yaw_at = Angle::new(yaw);
+        let iv_here = ws.pitch_interval_at(&yaw_at, &here.roll);
         let (mut pitch, mut dp) =
             self.axis(1, cl.command[1], cl.onset[0], iv_here, pr_rate[0], roma);
         if pitch - iv_here.lo < PITCH_CORNER_MARGIN_RAD
@@ -267,23 +302,26 @@ impl Cueing {
             let coast = 2.0 * r - self.prev[2];
             let reach = p.limits.pitch_roll_accel_rad_s2 * t * t;
             let (lo, hi) = ((coast - reach).min(r), (coast + reach).max(r));
+            // An end that is the current roll shares its sine and cosine.
+            let roll_at = |x: f64| {
+                if x.to_bits() == r.to_bits() {
+                    here.roll.clone()
+                } else {
+                    Angle::new(x)
+                }
+            };
             let both = ws
-                .pitch_interval(yaw, lo)
-                .intersect(&ws.pitch_interval(yaw, hi));
+                .pitch_interval_at(&yaw_at, &roll_at(lo))
+                .intersect(&ws.pitch_interval_at(&yaw_at, &roll_at(hi)));
             if !both.is_empty() {
                 (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], both, pr_rate[0], roma);
             }
         }
-        let roll_iv = ws.roll_interval(yaw, pitch);
+        let pitch_at = Angle::new(pitch);
+        let roll_iv = ws.roll_interval_at(&yaw_at, &pitch_at);
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
-        diag.pitch = dp;
-        diag.roll = dr;
 
-        self.prev_target = [
-            sz.unconstrained,
-            dp.solution.unconstrained,
-            dr.solution.unconstrained,
-        ];
+        self.prev_target = [sz.unconstrained, dp.unconstrained, dr.unconstrained];
         let next = [yaw, pitch, roll];
         let mut rate = [0.0; 3];
         let mut acc = [0.0; 3];
@@ -293,6 +331,13 @@ impl Cueing {
         }
         self.prev = self.cur;
         self.cur = next;
+        // Every next step (CLWF, workspace) and the inverse kinematics need
+        // roll's sine and cosine; yaw's and pitch's as far as computed.
+        self.cur_sin_cos = [
+            yaw_at.known_sin_cos(),
+            pitch_at.known_sin_cos(),
+            Some(roll.sin_cos()),
+        ];
         CueingOutput {
             pose: EulerPose::new(yaw, pitch, roll),
             rate: EulerPose::new(rate[0], rate[1], rate[2]),
@@ -301,7 +346,18 @@ impl Cueing {
                 p.head_height_pitch_m * acc[1],
                 -p.head_height_roll_m * acc[2],
             ],
-            diag,
+            diag: StepDiagnostics {
+                input_rejected: rejected,
+                classical_command: cl.command,
+                onset_demand: cl.onset,
+                onset_unscaled: cl.onset_unscaled,
+                tilt: cl.tilt,
+                attitude: cl.attitude,
+                yaw: dz,
+                pitch: dp,
+                roll: dr,
+                ywf_active: ywf,
+            },
         }
     }
 
@@ -342,16 +398,6 @@ impl Cueing {
         } else {
             (s.theta, false)
         };
-        (
-            x,
-            AxisDiagnostics {
-                b,
-                c,
-                w,
-                solution: s,
-                constraints: k,
-                awf_active: awf,
-            },
-        )
+        (x, AxisDiagnostics::new(b, c, w, &s, awf))
     }
 }
