@@ -321,31 +321,6 @@ mod tests {
         assert!(AxisLimiter::new(limits(), 0.0, 0.25).is_err());
     }
 
-    /// `step` with the braking envelope always computed (no shortcut).
-    fn step_full(ax: &mut AxisLimiter, target: f64) -> f64 {
-        let l = ax.limits;
-        let t = ax.period;
-        let dv = l.a_max * t;
-        let wanted = if target.is_finite() {
-            (target.clamp(l.min, l.max) - ax.position) / t
-        } else {
-            0.0
-        };
-        let mut lo = (ax.velocity - dv).max(-l.v_max);
-        let mut hi = (ax.velocity + dv).min(l.v_max);
-        hi = hi.min(ax.braking_speed(l.max - ax.position));
-        lo = lo.max(-ax.braking_speed(ax.position - l.min));
-        let v = if lo <= hi {
-            wanted.clamp(lo, hi)
-        } else {
-            (if wanted > hi { hi } else { lo }).clamp(-l.v_max, l.v_max)
-        };
-        let next = (ax.position + v * t).clamp(l.min, l.max);
-        ax.velocity = (next - ax.position) / t;
-        ax.position = next;
-        next
-    }
-
     proptest::proptest! {
         #[test]
         fn skipping_a_far_envelope_changes_nothing(
@@ -359,9 +334,13 @@ mod tests {
         ) {
             let l = AxisLimits { min, max: min + span, v_max, a_max };
             let mut ax = AxisLimiter::new(l, period, min + 0.5 * span).unwrap();
+            // The same limiter with the shortcut off: every distance is
+            // below an infinite free distance, so the envelope is always
+            // computed.
             let mut full = ax;
+            full.free_distance = f64::INFINITY;
             for t in targets {
-                let (a, b) = (ax.step(t), step_full(&mut full, t));
+                let (a, b) = (ax.step(t), full.step(t));
                 proptest::prop_assert_eq!(a.to_bits(), b.to_bits());
                 proptest::prop_assert_eq!(ax.velocity().to_bits(), full.velocity.to_bits());
             }
