@@ -37,6 +37,25 @@ impl FlyOptions {
     }
 }
 
+/// The prefix naming a script of JSBSim's own data set rather than a file.
+pub const JSBSIM_SCRIPT_PREFIX: &str = "jsbsim:";
+
+/// The file a script argument names: `jsbsim:REL` is `REL` inside the JSBSim
+/// data root `root` (e.g. `jsbsim:scripts/c172_elevator_doublet.xml`, one of
+/// JSBSim's example scripts, which the build unpacks and the repository never
+/// copies); anything else is the path itself. Returns the path and whether it
+/// came from the data root (such a script's motion profile is not looked for
+/// beside it).
+pub fn resolve_script(arg: &Path, root: &Path) -> (PathBuf, bool) {
+    match arg
+        .to_str()
+        .and_then(|s| s.strip_prefix(JSBSIM_SCRIPT_PREFIX))
+    {
+        Some(rel) => (root.join(rel.trim_start_matches('/')), true),
+        None => (arg.to_path_buf(), false),
+    }
+}
+
 /// Errors of a headless flight.
 #[derive(Debug, thiserror::Error)]
 pub enum FlyError {

@@ -3,7 +3,8 @@
 
 use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingArgs};
 use anyhow::Context;
-use bridge::flight::FlyOptions;
+use bridge::fdm::default_root;
+use bridge::flight::{resolve_script, FlyOptions};
 use bridge::pipeline::{run, PipelineOptions};
 use bridge::script::ScriptInfo;
 use clap::Args;
@@ -12,7 +13,9 @@ use std::path::PathBuf;
 /// Arguments of `bridge fly`.
 #[derive(Debug, Args)]
 pub struct FlyArgs {
-    /// The JSBSim script to fly (e.g. scripts/c172x_takeoff_climb.xml).
+    /// The JSBSim script to fly (e.g. scripts/c172x_takeoff_climb.xml), or
+    /// `jsbsim:PATH` for a script of JSBSim's data set
+    /// (e.g. jsbsim:scripts/c172_elevator_doublet.xml).
     pub script: PathBuf,
 
     /// Directory for the outputs (vehicle.csv, ticks.csv, report); created
@@ -44,18 +47,20 @@ pub struct FlyArgs {
 
 /// Runs `bridge fly`.
 pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
-    let mut fly = FlyOptions::new(&args.script, &args.out);
-    if let Some(root) = &args.jsbsim_root {
-        fly.root = root.clone();
-    }
+    let root = args.jsbsim_root.clone().unwrap_or_else(default_root);
+    let (script, in_data_root) = resolve_script(&args.script, &root);
+    let mut fly = FlyOptions::new(&script, &args.out);
+    fly.root = root;
     fly.dt_s = args.dt;
     fly.jsbsim_outputs = args.jsbsim_outputs;
-    if !args.script.is_file() {
-        anyhow::bail!("script not found: {}", args.script.display());
+    if !script.is_file() {
+        anyhow::bail!("script not found: {}", script.display());
     }
-    let info = ScriptInfo::read(&args.script)?;
+    let info = ScriptInfo::read(&script)?;
     let base = cabinet(args.cue.config.as_deref())?;
-    let dir = profile_dir(args.cue.aircraft_dir.as_deref(), Some(&args.script));
+    // A script of JSBSim's data set takes its profile from --aircraft-dir or ./aircraft.
+    let beside = (!in_data_root).then_some(script.as_path());
+    let dir = profile_dir(args.cue.aircraft_dir.as_deref(), beside);
     let (cab, profile) = with_profile(&base, &dir, &info.aircraft)?;
     let opts = PipelineOptions {
         fly,
