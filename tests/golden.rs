@@ -34,7 +34,7 @@ const REL_TOL: f64 = 0.02;
 /// Absolute tolerance on each golden figure, m/s².
 const ABS_TOL: f64 = 1e-3;
 
-const SCRIPTS: [&str; 7] = [
+const SCRIPTS: [&str; 10] = [
     "c172x_takeoff_climb",
     "c172x_turns",
     "c172x_doublets",
@@ -42,6 +42,9 @@ const SCRIPTS: [&str; 7] = [
     "c172x_rudder_kicks",
     "c172x_approach_landing",
     "f16_aerobatics",
+    "c172x_taxi",
+    "c172x_stall",
+    "c172x_gusty_approach",
 ];
 
 fn report(script: &str) -> Report {
