@@ -3,9 +3,12 @@
   Bridge scenario: a power-off stall and recovery in the c172x from level
   cruise at 3000 ft. Segments: cruise, power off and the nose raised
   progressively as the speed bleeds off, the stall (full aft elevator held
-  while the buffet and the sink develop), recovery (nose down, full power),
-  pull-out back to level flight, level flight on the autopilot's
-  altitude hold.
+  while the sink develops), recovery (nose down, full power), pull-out back
+  to level flight, level flight on the autopilot's altitude hold.
+  The c172x model runs out of elevator before its wing stalls (full aft
+  power off holds about 12 degrees of attack at 43 kt, mushing down), so the
+  stall segment starts at the stall-warning speed, 46 kt, not at an angle
+  of attack.
 -->
 <runscript name="c172x power-off stall and recovery">
   <use aircraft="c172x" initialize="ic_c172x_cruise"/>

@@ -34,7 +34,7 @@ const REL_TOL: f64 = 0.02;
 /// Absolute tolerance on each golden figure, m/s².
 const ABS_TOL: f64 = 1e-3;
 
-const SCRIPTS: [&str; 10] = [
+const SCRIPTS: [&str; 11] = [
     "c172x_takeoff_climb",
     "c172x_turns",
     "c172x_doublets",
@@ -45,6 +45,7 @@ const SCRIPTS: [&str; 10] = [
     "c172x_taxi",
     "c172x_stall",
     "c172x_gusty_approach",
+    "f16_jinks",
 ];
 
 fn report(script: &str) -> Report {
