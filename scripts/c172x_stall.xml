@@ -3,12 +3,12 @@
   Bridge scenario: a power-off stall and recovery in the c172x from level
   cruise at 3000 ft. Segments: cruise, power off and the nose raised
   progressively as the speed bleeds off, the stall (full aft elevator held
-  while the sink develops), recovery (nose down, full power), pull-out back
+  for 4 s while the sink develops), recovery (nose down, full power), pull-out back
   to level flight, level flight on the autopilot's altitude hold.
-  The c172x model runs out of elevator before its wing stalls (full aft
-  power off holds about 12 degrees of attack at 43 kt, mushing down), so the
-  stall segment starts at the stall-warning speed, 46 kt, not at an angle
-  of attack.
+  The stall segment starts at the stall-warning speed, 46 kt (about 10
+  degrees of attack after this slow, pitch-held entry), and full aft stick
+  held for 4 s takes the c172x model to about 15.6 degrees at 38 kt with
+  the sink building; the model shows no wing drop.
 -->
 <runscript name="c172x power-off stall and recovery">
   <use aircraft="c172x" initialize="ic_c172x_cruise"/>
@@ -16,7 +16,7 @@
 
     <!-- The segment being flown (1, 2, ... in time order), for the reports. -->
     <property value="0"> bridge/segment </property>
-    <!-- When the recovery starts, s of sim time (set at the stall). -->
+    <!-- When the recovery starts, s of sim time (set at the stall: 4 s later). -->
     <property value="1000"> bridge/recover-at-s </property>
     <!-- Climb rate commanded to the pull-out controller, ft/s. -->
     <property value="0"> bridge/hdot-cmd </property>
@@ -91,12 +91,12 @@
       </condition>
       <set name="bridge/segment" value="3"/>
       <set name="bridge/attitude-ctl" value="0"/>
-      <set name="fcs/elevator-cmd-norm" value="-0.7" action="FG_RAMP" tc="1.0"/>
+      <set name="fcs/elevator-cmd-norm" value="-1.0" action="FG_RAMP" tc="1.0"/>
       <set name="bridge/recover-at-s">
         <function>
           <sum>
             <property> simulation/sim-time-sec </property>
-            <value> 3.0 </value>
+            <value> 4.0 </value>
           </sum>
         </function>
       </set>
