@@ -316,7 +316,7 @@ fn supervised_until_fault(spec: &str) -> (SupervisorState, Option<StopReason>, S
     let servo = ServoConfig {
         // The machine is noisy: never soft-stop on lateness in this test,
         // and allow a long silence before the ack monitor fires.
-        max_missed_deadlines: u32::MAX,
+        max_missed_deadlines: bridge::config::MAX_COUNT,
         max_unacked: 50,
         ..ServoConfig::default()
     };

@@ -8,9 +8,17 @@
 //! (`_m`, `_mps`, `_deg`, …); inside, everything is SI.
 //!
 //! Validation refuses a configuration before any motion, with an error that
-//! names the field and the limit it broke.
+//! names the field, its value and the limit it broke; time, rate and count
+//! fields are checked jointly against the control period
+//! (`docs/design.md §11`). `bridge config --check`, `bridge run` and the
+//! supervisor all call the same [`CabinetConfig::validate`] and
+//! [`ServoConfig::validate`].
+//!
+//! The `[servo]` table ([`ServoConfig`]) and the one SI ↔ motor-count
+//! conversion ([`AxesConfig::to_counts`], [`AxesConfig::to_si`]) live here,
+//! beside the axes they describe; the servo layer only reads them.
 
-use cueing::kinematics::{Geometry, GeometryParams, X360};
+use cueing::kinematics::{Geometry, GeometryError, GeometryParams, X360};
 use cueing::limiter::AxisLimits;
 use cueing::CueingParams;
 use serde::{Deserialize, Serialize};
@@ -45,6 +53,140 @@ pub enum ConfigError {
         /// The limit it must respect.
         limit: String,
     },
+    /// Several fields that are each valid but break a limit together.
+    #[error("config fields {fields}: {limit}")]
+    Fields {
+        /// The fields and their values, e.g.
+        /// "`platform.p_min_m` = 0.203, `platform.p_max_m` = 0.21".
+        fields: String,
+        /// The limit they must respect together.
+        limit: String,
+    },
+}
+
+/// The inclusive band of control periods the cabinet can hold, s: 1 ms
+/// (1 kHz, what the servo link and the real-time loop are measured at) to
+/// 20 ms (50 Hz; slower and the onset cue of a 1 Hz manoeuvre is sampled
+/// too coarsely). See `docs/design.md §11`.
+pub const PERIOD_RANGE_S: (f64, f64) = (0.001, 0.020);
+
+fn fields(pairs: &[(&str, f64)], limit: impl Into<String>) -> ConfigError {
+    let fields = pairs
+        .iter()
+        .map(|(f, v)| format!("`{f}` = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    ConfigError::Fields {
+        fields,
+        limit: limit.into(),
+    }
+}
+
+/// The error of a platform geometry in the names and units of the file:
+/// `soft` says the stroke was narrowed by the soft margins.
+fn geometry_error(
+    e: GeometryError,
+    p: &PlatformConfig,
+    l: &LimitsConfig,
+    soft: bool,
+) -> ConfigError {
+    let name = |f: &str| match f {
+        "spread_angle" => "platform.spread_angle_deg",
+        "pivot_height" => "platform.pivot_height_m",
+        "plate_radius" => "platform.plate_radius_m",
+        "link_length" => "platform.link_length_m",
+        "p_min" => "platform.p_min_m",
+        "p_max" => "platform.p_max_m",
+        "turntable_min" => "platform.turntable_min_deg",
+        "turntable_max" => "platform.turntable_max_deg",
+        "slider_speed" => "limits.slider_speed_mps",
+        _ => "platform",
+    };
+    let value_of = |f: &str| match f {
+        "spread_angle" => p.spread_angle_deg,
+        "pivot_height" => p.pivot_height_m,
+        "plate_radius" => p.plate_radius_m,
+        "link_length" => p.link_length_m,
+        "p_min" => p.p_min_m,
+        "p_max" => p.p_max_m,
+        "turntable_min" => p.turntable_min_deg,
+        "turntable_max" => p.turntable_max_deg,
+        "slider_speed" => l.slider_speed_mps,
+        _ => f64::NAN,
+    };
+    let stroke = |pairs: &mut Vec<(&'static str, f64)>| {
+        pairs.push(("platform.p_min_m", p.p_min_m));
+        pairs.push(("platform.p_max_m", p.p_max_m));
+        if soft {
+            pairs.push(("limits.slider_soft_margin_m", l.slider_soft_margin_m));
+        }
+    };
+    match e {
+        GeometryError::NonPositiveLength { field, .. } => {
+            invalid(name(field), value_of(field), "must be positive")
+        }
+        GeometryError::NotFinite { field, .. } => {
+            invalid(name(field), value_of(field), "must be finite")
+        }
+        GeometryError::SpreadAngle { .. } => invalid(
+            "platform.spread_angle_deg",
+            p.spread_angle_deg,
+            "must lie in (0, 90) degrees",
+        ),
+        GeometryError::StrokeOrder { p_min, p_max } => {
+            let mut f = Vec::new();
+            stroke(&mut f);
+            fields(
+                &f,
+                format!(
+                    "the {} stroke [{p_min}, {p_max}] m is empty",
+                    if soft { "soft" } else { "hard" }
+                ),
+            )
+        }
+        GeometryError::LinkTooShort { .. } => fields(
+            &[
+                ("platform.link_length_m", p.link_length_m),
+                ("platform.pivot_height_m", p.pivot_height_m),
+            ],
+            "the link must be longer than the pivot height for a level home pose",
+        ),
+        GeometryError::HomeOutsideStroke { home, p_min, p_max } => {
+            let mut f = vec![
+                ("platform.plate_radius_m", p.plate_radius_m),
+                ("platform.link_length_m", p.link_length_m),
+                ("platform.pivot_height_m", p.pivot_height_m),
+            ];
+            stroke(&mut f);
+            fields(
+                &f,
+                format!(
+                    "the home slider position u + sqrt(l² − h²) = {home} m lies outside the {} stroke [{p_min}, {p_max}] m",
+                    if soft { "soft" } else { "hard" }
+                ),
+            )
+        }
+        GeometryError::TurntableRange { lo, hi } => {
+            let mut f = vec![
+                ("platform.turntable_min_deg", p.turntable_min_deg),
+                ("platform.turntable_max_deg", p.turntable_max_deg),
+            ];
+            if soft {
+                f.push((
+                    "limits.turntable_soft_margin_deg",
+                    l.turntable_soft_margin_deg,
+                ));
+            }
+            fields(
+                &f,
+                format!(
+                    "the turntable range [{}, {}] degrees is empty",
+                    lo.to_degrees(),
+                    hi.to_degrees()
+                ),
+            )
+        }
+    }
 }
 
 fn invalid(field: &str, value: f64, limit: impl Into<String>) -> ConfigError {
@@ -179,18 +321,382 @@ pub struct AxesConfig {
 }
 
 impl AxesConfig {
-    /// Motor counts of a slider position (m).
-    pub fn slider_counts(&self, p_m: f64) -> i64 {
+    /// Motor counts `[slider 1, slider 2, turntable]` of a position
+    /// `[slider 1 m, slider 2 m, turntable rad]`: the one SI → count
+    /// conversion (controller, servo link and virtual controller all use
+    /// it). Rounded to the nearest count and saturated into `i32` (±∞
+    /// saturate; NaN gives 0 counts: the supervisor never sends one).
+    pub fn to_counts(&self, position: [f64; 3]) -> [i32; 3] {
         let s = &self.slider;
-        ((p_m - s.zero_m) / s.lead_m_per_rev * s.gear_ratio * s.counts_per_rev).round() as i64
+        let t = &self.turntable;
+        // `as` saturates a float into the integer range and maps NaN to 0.
+        let slider = |p: f64| {
+            ((p - s.zero_m) / s.lead_m_per_rev * s.gear_ratio * s.counts_per_rev).round() as i32
+        };
+        [
+            slider(position[0]),
+            slider(position[1]),
+            (position[2] / std::f64::consts::TAU * t.gear_ratio * t.counts_per_rev).round() as i32,
+        ]
     }
 
-    /// Motor counts of a turntable angle (rad).
-    pub fn turntable_counts(&self, angle_rad: f64) -> i64 {
+    /// The position `[slider 1 m, slider 2 m, turntable rad]` of motor
+    /// counts: the inverse of [`AxesConfig::to_counts`].
+    pub fn to_si(&self, counts: [i32; 3]) -> [f64; 3] {
+        let s = &self.slider;
         let t = &self.turntable;
-        (angle_rad / std::f64::consts::TAU * t.gear_ratio * t.counts_per_rev).round() as i64
+        let slider =
+            |c: i32| s.zero_m + c as f64 / (s.gear_ratio * s.counts_per_rev) * s.lead_m_per_rev;
+        [
+            slider(counts[0]),
+            slider(counts[1]),
+            counts[2] as f64 / (t.gear_ratio * t.counts_per_rev) * std::f64::consts::TAU,
+        ]
     }
 }
+
+/// Which wire format the servo port speaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ServoFormat {
+    /// Our own protocol (`crate::servo::protocol`): targets, flags, acks, status, watchdog.
+    #[default]
+    Xmotion,
+    /// SMC3-compatible output (`crate::servo::smc3`): 10-bit targets only, no status.
+    Smc3,
+}
+
+/// SMC3 axis scaling: the positions that map to 0 and 1023.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Smc3Scaling {
+    /// Slider position sent as 0, m. Default 0.203 (the lower hard stop).
+    pub slider_min_m: f64,
+    /// Slider position sent as 1023, m. Default 0.2925 (the upper hard stop).
+    pub slider_max_m: f64,
+    /// Turntable angle sent as 0, degrees. Default −180.
+    pub turntable_min_deg: f64,
+    /// Turntable angle sent as 1023, degrees. Default 180.
+    pub turntable_max_deg: f64,
+    /// Reverse the direction of each axis `[A, B, C]`. Default none.
+    pub invert: [bool; 3],
+}
+
+impl Default for Smc3Scaling {
+    fn default() -> Self {
+        Self {
+            slider_min_m: 0.203,
+            slider_max_m: 0.2925,
+            turntable_min_deg: -180.0,
+            turntable_max_deg: 180.0,
+            invert: [false; 3],
+        }
+    }
+}
+
+/// The servo port and the supervisor's thresholds (the cabinet's `[servo]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ServoConfig {
+    /// Serial port path. Default `/dev/ttyUSB0`.
+    pub port: String,
+    /// Baud rate, bit/s, in [9600, 12 000 000], and fast enough to carry
+    /// one command frame per control period. Default 500000 (the SMC3
+    /// rate; fine for xmotion up to 1 kHz).
+    pub baud: u32,
+    /// Wire format: `"xmotion"` (default) or `"smc3"`.
+    pub format: ServoFormat,
+    /// Longest wait of one read or write on the port, s, in
+    /// [10 µs, min(T/2, watchdog/4, feed timeout/4)] with T the control
+    /// period (see [`ServoConfig::validate`]). Default
+    /// 0.0005: after each command the servo thread waits at most this long
+    /// for the controller's answer (a later answer is read after the next
+    /// command), so a slow answer never holds the next command back at up
+    /// to 1 kHz. Measured with `bridge bench realtime`: a 2 ms wait, timing
+    /// out under load, delayed the control thread's ticks by 2 ms.
+    pub io_timeout_s: f64,
+    /// The controller's watchdog: no valid frame for this long and it parks,
+    /// s, in [max(3·T, 10 ms), 0.5 s]. Default 0.1. (Told to `bridge servo-sim`; a real controller
+    /// has its own, documented in `docs/servo-protocol.md`.)
+    pub controller_watchdog_s: f64,
+    /// Vehicle data older than this is stale (wash out, then park), s, in
+    /// [3·T, 1 s]. Default 0.1.
+    pub feed_timeout_s: f64,
+    /// Link error score that faults the link, errors, in (0, 1000]. Every CRC,
+    /// framing or I/O error adds 1; every good status frame takes off
+    /// `link_error_decay`. Default 5.
+    pub max_link_errors: f64,
+    /// Error score forgiven per good status frame, errors, in
+    /// [0, max_link_errors). Default 0.1.
+    pub link_error_decay: f64,
+    /// Commands sent without an ack before the link faults, frames, in
+    /// 1..=1000 and at most 1 s of commands (`max_unacked·T ≤ 1 s`).
+    /// Default 10 (0.1 s at 100 Hz).
+    pub max_unacked: u32,
+    /// A tick later than `(1 + deadline_slack)` periods after the previous
+    /// one missed its deadline, periods, in [0, 10]. Default 0.5.
+    pub deadline_slack: f64,
+    /// Consecutive missed deadlines that trigger a soft stop (park),
+    /// ticks, in 1..=1000. Default 5.
+    pub max_missed_deadlines: u32,
+    /// Speed of engaging, washing out and parking, as a fraction of the
+    /// axis speed limit, in (0, 1]. Default 0.2.
+    pub slow_speed_fraction: f64,
+    /// Acceleration of engaging, washing out and parking, as a fraction of
+    /// the axis acceleration limit, in (0, 1]. Default 0.2.
+    pub slow_accel_fraction: f64,
+    /// Slider park position, m (omitted: the lower soft limit).
+    pub park_slider_m: Option<f64>,
+    /// `SCHED_FIFO` priority of the control thread (the servo thread runs
+    /// one below), 1–99, or 0 for normal scheduling. Default 80. Needs the privilege (root,
+    /// `CAP_SYS_NICE` or `RLIMIT_RTPRIO`); without it the run goes on at
+    /// normal priority and says so.
+    pub rt_priority: u8,
+    /// Lock the process's memory (`mlockall`) so the loop never page-faults.
+    /// Default true; refused without `CAP_IPC_LOCK` or enough
+    /// `RLIMIT_MEMLOCK`, which the run reports and survives.
+    pub lock_memory: bool,
+    /// SMC3 scaling (used when `format = "smc3"`).
+    pub smc3: Smc3Scaling,
+}
+
+impl Default for ServoConfig {
+    fn default() -> Self {
+        Self {
+            port: "/dev/ttyUSB0".into(),
+            baud: 500_000,
+            format: ServoFormat::Xmotion,
+            io_timeout_s: 0.0005,
+            controller_watchdog_s: 0.1,
+            feed_timeout_s: 0.1,
+            max_link_errors: 5.0,
+            link_error_decay: 0.1,
+            max_unacked: 10,
+            deadline_slack: 0.5,
+            max_missed_deadlines: 5,
+            slow_speed_fraction: 0.2,
+            slow_accel_fraction: 0.2,
+            park_slider_m: None,
+            rt_priority: 80,
+            lock_memory: true,
+            smc3: Smc3Scaling::default(),
+        }
+    }
+}
+
+fn servo_invalid(field: &str, value: f64, limit: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        field: format!("servo.{field}"),
+        value,
+        limit: limit.into(),
+    }
+}
+
+/// Bits of one framed xmotion command on an 8N1 line: 18 payload bytes,
+/// CRC-32 (4), COBS overhead (1) and the delimiter (1), 10 bits a byte.
+/// SMC3's 12-byte frame is shorter. See `docs/design.md §11`.
+pub const COMMAND_FRAME_BITS: f64 = 10.0 * 24.0;
+
+/// Shortest I/O timeout, s: below it a read gives up before one byte can
+/// arrive at the fastest baud rate we accept.
+pub const MIN_IO_TIMEOUT_S: f64 = 1e-5;
+/// Shortest controller watchdog, s.
+pub const MIN_WATCHDOG_S: f64 = 0.01;
+/// Longest controller watchdog, s: the seat keeps its last target for at
+/// most this long after the bridge falls silent.
+pub const MAX_WATCHDOG_S: f64 = 0.5;
+/// Longest stale-feed timeout, s.
+pub const MAX_FEED_TIMEOUT_S: f64 = 1.0;
+/// Longest detection time of a silent controller (`max_unacked` commands), s.
+pub const MAX_UNACKED_TIME_S: f64 = 1.0;
+/// Largest count fields (`max_unacked`, `max_missed_deadlines`).
+pub const MAX_COUNT: u32 = 1000;
+/// Baud rates accepted, bit/s.
+pub const BAUD_RANGE: (u32, u32) = (9600, 12_000_000);
+
+impl ServoConfig {
+    /// Checks every field, alone and against the cabinet's control period
+    /// T (`cabinet.cueing.period_s`, itself in [`PERIOD_RANGE_S`]); the error
+    /// names the first bad field (as `servo.FIELD`), its value and its limit.
+    ///
+    /// The joint ranges (`docs/design.md §11`): the controller's watchdog
+    /// spans at least 3 periods (one late tick never trips it) and at most
+    /// 0.5 s; the stale-feed timeout spans at least 3 periods and at most
+    /// 1 s; one port wait is at most half a period and a quarter of each of
+    /// those timeouts, so a slow answer never hides a stall; a command
+    /// frame fits in one period at the baud rate; counts are capped so
+    /// each monitor fires within a bounded time.
+    pub fn validate(&self, cabinet: &CabinetConfig) -> Result<(), ConfigError> {
+        let t = cabinet.cueing.period_s;
+        if self.port.is_empty() {
+            return Err(servo_invalid("port", f64::NAN, "must name a serial port"));
+        }
+        let (b_lo, b_hi) = BAUD_RANGE;
+        if !(b_lo..=b_hi).contains(&self.baud) {
+            return Err(servo_invalid(
+                "baud",
+                self.baud as f64,
+                format!("must lie in [{b_lo}, {b_hi}] bit/s"),
+            ));
+        }
+        let frame_s = COMMAND_FRAME_BITS / self.baud as f64;
+        if frame_s > t {
+            return Err(servo_invalid(
+                "baud",
+                self.baud as f64,
+                format!(
+                    "must carry one command frame ({COMMAND_FRAME_BITS} bits) per control period: it takes {frame_s} s, longer than cueing.period_s = {t} s"
+                ),
+            ));
+        }
+        let range = |field: &str, v: f64, lo: f64, hi: f64, why: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(servo_invalid(
+                    field,
+                    v,
+                    format!("must lie in [{lo}, {hi}] s ({why})"),
+                ))
+            }
+        };
+        range(
+            "controller_watchdog_s",
+            self.controller_watchdog_s,
+            (3.0 * t).max(MIN_WATCHDOG_S),
+            MAX_WATCHDOG_S,
+            "at least 3 control periods and 10 ms, at most 0.5 s",
+        )?;
+        range(
+            "feed_timeout_s",
+            self.feed_timeout_s,
+            3.0 * t,
+            MAX_FEED_TIMEOUT_S,
+            "at least 3 control periods, at most 1 s",
+        )?;
+        let io_max = (0.5 * t)
+            .min(0.25 * self.controller_watchdog_s)
+            .min(0.25 * self.feed_timeout_s);
+        range(
+            "io_timeout_s",
+            self.io_timeout_s,
+            MIN_IO_TIMEOUT_S,
+            io_max,
+            "at most half the control period and a quarter of the controller watchdog and of the feed timeout",
+        )?;
+        if !(self.max_link_errors.is_finite()
+            && self.max_link_errors > 0.0
+            && self.max_link_errors <= MAX_COUNT as f64)
+        {
+            return Err(servo_invalid(
+                "max_link_errors",
+                self.max_link_errors,
+                format!("must lie in (0, {MAX_COUNT}] errors"),
+            ));
+        }
+        if !(self.link_error_decay >= 0.0 && self.link_error_decay < self.max_link_errors) {
+            return Err(servo_invalid(
+                "link_error_decay",
+                self.link_error_decay,
+                format!(
+                    "must lie in [0, servo.max_link_errors = {}) errors",
+                    self.max_link_errors
+                ),
+            ));
+        }
+        if !(self.deadline_slack >= 0.0 && self.deadline_slack <= 10.0) {
+            return Err(servo_invalid(
+                "deadline_slack",
+                self.deadline_slack,
+                "must lie in [0, 10] periods",
+            ));
+        }
+        let unacked_max = MAX_COUNT.min((MAX_UNACKED_TIME_S / t).floor() as u32);
+        if !(1..=unacked_max).contains(&self.max_unacked) {
+            return Err(servo_invalid(
+                "max_unacked",
+                self.max_unacked as f64,
+                format!(
+                    "must lie in 1..={unacked_max} frames (at most {MAX_COUNT}, and at most {MAX_UNACKED_TIME_S} s of commands at cueing.period_s = {t} s)"
+                ),
+            ));
+        }
+        if !(1..=MAX_COUNT).contains(&self.max_missed_deadlines) {
+            return Err(servo_invalid(
+                "max_missed_deadlines",
+                self.max_missed_deadlines as f64,
+                format!("must lie in 1..={MAX_COUNT} ticks"),
+            ));
+        }
+        if self.rt_priority > 99 {
+            return Err(servo_invalid(
+                "rt_priority",
+                self.rt_priority as f64,
+                "must lie in 1..=99, or 0 for normal scheduling",
+            ));
+        }
+        for (field, v) in [
+            ("slow_speed_fraction", self.slow_speed_fraction),
+            ("slow_accel_fraction", self.slow_accel_fraction),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(servo_invalid(field, v, "must lie in (0, 1]"));
+            }
+        }
+        if let Some(p) = self.park_slider_m {
+            let l = cabinet.axis_limits()[0];
+            if !(p >= l.min && p <= l.max) {
+                return Err(servo_invalid(
+                    "park_slider_m",
+                    p,
+                    format!("must lie in the soft stroke [{}, {}] m", l.min, l.max),
+                ));
+            }
+        }
+        let s = &self.smc3;
+        if !(s.slider_min_m.is_finite()
+            && s.slider_max_m.is_finite()
+            && s.slider_min_m != s.slider_max_m)
+        {
+            return Err(servo_invalid(
+                "smc3.slider_max_m",
+                s.slider_max_m,
+                format!(
+                    "must be finite and differ from servo.smc3.slider_min_m = {}",
+                    s.slider_min_m
+                ),
+            ));
+        }
+        if !(s.turntable_min_deg.is_finite()
+            && s.turntable_max_deg.is_finite()
+            && s.turntable_min_deg != s.turntable_max_deg)
+        {
+            return Err(servo_invalid(
+                "smc3.turntable_max_deg",
+                s.turntable_max_deg,
+                format!(
+                    "must be finite and differ from servo.smc3.turntable_min_deg = {}",
+                    s.turntable_min_deg
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The I/O timeout as a `Duration` (clamped into
+    /// [[`MIN_IO_TIMEOUT_S`], 1 s], so even an unvalidated value never panics).
+    pub fn io_timeout(&self) -> std::time::Duration {
+        let s = if self.io_timeout_s.is_nan() {
+            MIN_IO_TIMEOUT_S
+        } else {
+            self.io_timeout_s.clamp(MIN_IO_TIMEOUT_S, 1.0)
+        };
+        std::time::Duration::from_secs_f64(s)
+    }
+}
+
+/// The top-level tables of a cabinet file.
+pub const TABLES: [&str; 5] = ["platform", "limits", "axes", "cueing", "servo"];
 
 /// The whole cabinet: mechanism, limits, motor units and cueing.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -225,9 +731,7 @@ impl CabinetConfig {
     }
 
     /// Reads a cabinet file with its `[servo]` table (defaults when absent).
-    pub fn from_file_with_servo(
-        path: &Path,
-    ) -> Result<(Self, crate::servo::ServoConfig), ConfigError> {
+    pub fn from_file_with_servo(path: &Path) -> Result<(Self, ServoConfig), ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
             path: path.to_path_buf(),
             source,
@@ -239,13 +743,30 @@ impl CabinetConfig {
     pub fn from_toml_with_servo(
         text: &str,
         path: &Path,
-    ) -> Result<(Self, crate::servo::ServoConfig), ConfigError> {
+    ) -> Result<(Self, ServoConfig), ConfigError> {
         let parse = |e: toml::de::Error| ConfigError::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
         let mut table: toml::Table = toml::from_str(text).map_err(parse)?;
-        let servo: crate::servo::ServoConfig = match table.remove("servo") {
+        if let Some(k) = table.keys().find(|k| !TABLES.contains(&k.as_str())) {
+            let line = text
+                .lines()
+                .position(|l| {
+                    let l = l.trim_start().trim_start_matches('[').trim_start();
+                    l.strip_prefix(k.as_str())
+                        .is_some_and(|rest| rest.trim_start().starts_with(['=', ']', '.']))
+                })
+                .map_or(String::new(), |n| format!("line {}: ", n + 1));
+            return Err(ConfigError::Parse {
+                path: path.to_path_buf(),
+                message: format!(
+                    "{line}unknown table `{k}`; the tables are {}",
+                    TABLES.map(|t| format!("`{t}`")).join(", ")
+                ),
+            });
+        }
+        let servo: ServoConfig = match table.remove("servo") {
             Some(v) => v
                 .try_into()
                 .map_err(|e: toml::de::Error| ConfigError::Parse {
@@ -266,7 +787,7 @@ impl CabinetConfig {
     }
 
     /// This cabinet and a `[servo]` table as one TOML file.
-    pub fn to_toml_with_servo(&self, servo: &crate::servo::ServoConfig) -> String {
+    pub fn to_toml_with_servo(&self, servo: &ServoConfig) -> String {
         let mut t = toml::Table::try_from(self).expect("a cabinet serialises");
         t.insert(
             "servo".into(),
@@ -288,11 +809,7 @@ impl CabinetConfig {
             turntable_min: p.turntable_min_deg.to_radians(),
             turntable_max: p.turntable_max_deg.to_radians(),
         };
-        Geometry::new(params).map_err(|e| ConfigError::Invalid {
-            field: "platform".into(),
-            value: f64::NAN,
-            limit: e.to_string(),
-        })
+        Geometry::new(params).map_err(|e| geometry_error(e, p, &self.limits, false))
     }
 
     /// The seat the cueing plans in: the geometry with the soft limits as
@@ -306,16 +823,8 @@ impl CabinetConfig {
         params.p_max -= l.slider_soft_margin_m;
         params.turntable_min += l.turntable_soft_margin_deg.to_radians();
         params.turntable_max -= l.turntable_soft_margin_deg.to_radians();
-        let soft = Geometry::new(params).map_err(|e| ConfigError::Invalid {
-            field: "limits.slider_soft_margin_m".into(),
-            value: l.slider_soft_margin_m,
-            limit: format!("the soft stroke must still reach home: {e}"),
-        })?;
-        X360::new(soft, l.slider_speed_mps).map_err(|e| ConfigError::Invalid {
-            field: "limits.slider_speed_mps".into(),
-            value: l.slider_speed_mps,
-            limit: e.to_string(),
-        })
+        let soft = Geometry::new(params).map_err(|e| geometry_error(e, &self.platform, l, true))?;
+        X360::new(soft, l.slider_speed_mps).map_err(|e| geometry_error(e, &self.platform, l, true))
     }
 
     /// The motor command of the home (neutral) pose on the soft seat:
@@ -323,10 +832,9 @@ impl CabinetConfig {
     pub fn home_command(&self) -> Result<cueing::kinematics::MotorCommand, ConfigError> {
         self.soft_seat()?
             .inverse(&cueing::EulerPose::HOME)
-            .map_err(|e| ConfigError::Invalid {
-                field: "platform".into(),
-                value: f64::NAN,
-                limit: format!("home is not reachable: {e}"),
+            .map_err(|e| ConfigError::Fields {
+                fields: "`platform`, `limits.slider_soft_margin_m`".into(),
+                limit: format!("home is not reachable on the soft seat: {e}"),
             })
     }
 
@@ -436,10 +944,25 @@ impl CabinetConfig {
                 "must be finite",
             ));
         }
-        self.cueing.validate().map_err(|e| ConfigError::Invalid {
-            field: "cueing".into(),
-            value: f64::NAN,
-            limit: e.to_string(),
+        let (t_lo, t_hi) = PERIOD_RANGE_S;
+        let t = self.cueing.period_s;
+        if !(t >= t_lo && t <= t_hi) {
+            return Err(invalid(
+                "cueing.period_s",
+                t,
+                format!("must lie in [{t_lo}, {t_hi}] s (the control rates the cabinet can hold: 50 Hz to 1 kHz)"),
+            ));
+        }
+        self.cueing.validate().map_err(|e| match e {
+            cueing::params::ParamError::Invalid {
+                field,
+                value,
+                reason,
+            } => invalid(&format!("cueing.{field}"), value, reason),
+            e => ConfigError::Fields {
+                fields: "`cueing`".into(),
+                limit: e.to_string(),
+            },
         })?;
         self.soft_seat()?;
         for (lim, axis) in self
@@ -447,9 +970,8 @@ impl CabinetConfig {
             .iter()
             .zip(["slider 1", "slider 2", "turntable"])
         {
-            lim.validate(axis).map_err(|e| ConfigError::Invalid {
-                field: "limits".into(),
-                value: f64::NAN,
+            lim.validate(axis).map_err(|e| ConfigError::Fields {
+                fields: "`limits`".into(),
                 limit: e.to_string(),
             })?;
         }
@@ -605,12 +1127,174 @@ mod tests {
     }
 
     #[test]
-    fn counts_follow_the_units() {
+    fn counts_follow_the_units_and_round_trip() {
         let a = AxesConfig::default();
-        // One lead (5 mm) above zero is one motor revolution.
-        assert_eq!(a.slider_counts(0.203 + 0.005), 10000);
-        // Half a turntable turn is 25 motor revolutions.
-        assert_eq!(a.turntable_counts(std::f64::consts::PI), 250_000);
+        // One lead (5 mm) above zero is one motor revolution; half a
+        // turntable turn is 25 motor revolutions.
+        assert_eq!(
+            a.to_counts([0.203 + 0.005, 0.203, std::f64::consts::PI]),
+            [10000, 0, 250_000]
+        );
+        let p = [0.2657, 0.21, -1.0];
+        let back = a.to_si(a.to_counts(p));
+        for i in 0..3 {
+            assert!((back[i] - p[i]).abs() < 1e-5, "{back:?}");
+        }
+        assert_eq!(
+            a.to_counts([f64::NAN, 1e30, f64::NEG_INFINITY]),
+            [0, i32::MAX, i32::MIN]
+        );
+    }
+
+    #[test]
+    fn servo_default_is_valid_and_round_trips_through_toml() {
+        let c = ServoConfig::default();
+        c.validate(&CabinetConfig::default()).unwrap();
+        let text = toml::to_string(&c).unwrap();
+        let back: ServoConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back, c);
+        let f: ServoConfig = toml::from_str("format = \"smc3\"\nbaud = 115200\n").unwrap();
+        assert_eq!(f.format, ServoFormat::Smc3);
+        assert_eq!(f.max_unacked, 10);
+        // The default [servo] table also holds at the fastest period (1 kHz).
+        let mut fast = CabinetConfig::default();
+        fast.cueing.period_s = PERIOD_RANGE_S.0;
+        c.validate(&fast).unwrap();
+    }
+
+    #[test]
+    fn bad_servo_fields_are_named_with_their_limit() {
+        let cases = [
+            ("io_timeout_s = 0.0", "servo.io_timeout_s"),
+            ("io_timeout_s = 1e30", "servo.io_timeout_s"),
+            ("io_timeout_s = 0.006", "servo.io_timeout_s"),
+            (
+                "controller_watchdog_s = 0.02",
+                "servo.controller_watchdog_s",
+            ),
+            ("controller_watchdog_s = 2.0", "servo.controller_watchdog_s"),
+            ("feed_timeout_s = 0.01", "servo.feed_timeout_s"),
+            ("feed_timeout_s = inf", "servo.feed_timeout_s"),
+            ("max_unacked = 0", "servo.max_unacked"),
+            ("max_unacked = 101", "servo.max_unacked"),
+            (
+                "max_missed_deadlines = 4000000000",
+                "servo.max_missed_deadlines",
+            ),
+            ("max_link_errors = 1e9", "servo.max_link_errors"),
+            ("link_error_decay = 5.0", "servo.link_error_decay"),
+            ("deadline_slack = nan", "servo.deadline_slack"),
+            ("slow_speed_fraction = 1.5", "servo.slow_speed_fraction"),
+            ("park_slider_m = 0.5", "servo.park_slider_m"),
+            ("baud = 0", "servo.baud"),
+            ("baud = 9600", "servo.baud"),
+        ];
+        for (text, field) in cases {
+            let e = CabinetConfig::from_toml_with_servo(
+                &format!("[servo]\n{text}\n"),
+                Path::new("c.toml"),
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.contains(&format!("`{field}`")) && e.contains("must"),
+                "{text} -> {e}"
+            );
+        }
+        assert!(toml::from_str::<ServoConfig>("bogus = 1").is_err());
+        assert!(toml::from_str::<ServoConfig>("format = \"rs485\"").is_err());
+    }
+
+    #[test]
+    fn timing_is_checked_against_the_period() {
+        // A watchdog of 0.05 s holds at 100 Hz but not at 50 Hz (3 periods).
+        let ok = "[servo]\ncontroller_watchdog_s = 0.05\n";
+        CabinetConfig::from_toml_with_servo(ok, Path::new("c.toml")).unwrap();
+        let slow = format!("[cueing]\nperiod_s = 0.02\n{ok}");
+        let e = CabinetConfig::from_toml_with_servo(&slow, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("servo.controller_watchdog_s") && e.contains("0.06"),
+            "{e}"
+        );
+        // The I/O wait must stay inside half a period.
+        let e = CabinetConfig::from_toml_with_servo(
+            "[cueing]\nperiod_s = 0.001\n[servo]\nio_timeout_s = 0.001\n",
+            Path::new("c.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("servo.io_timeout_s") && e.contains("0.0005"),
+            "{e}"
+        );
+        // A huge timeout is an error, and io_timeout() never panics.
+        let huge = ServoConfig {
+            io_timeout_s: 1e30,
+            ..ServoConfig::default()
+        };
+        assert!(huge.validate(&CabinetConfig::default()).is_err());
+        assert_eq!(huge.io_timeout(), std::time::Duration::from_secs(1));
+    }
+
+    #[test]
+    fn period_outside_the_band_is_refused() {
+        for t in ["1e-9", "0.0009", "0.021", "nan", "-0.01"] {
+            let e = CabinetConfig::from_toml(
+                &format!("[cueing]\nperiod_s = {t}\n"),
+                Path::new("c.toml"),
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.contains("`cueing.period_s`") && e.contains("[0.001, 0.02]"),
+                "{t} -> {e}"
+            );
+        }
+        for t in ["0.001", "0.02", "0.005"] {
+            CabinetConfig::from_toml(&format!("[cueing]\nperiod_s = {t}\n"), Path::new("c.toml"))
+                .unwrap();
+        }
+    }
+
+    #[test]
+    fn a_stroke_narrower_than_home_names_the_fields_and_values() {
+        let e = CabinetConfig::from_toml("[platform]\np_max_m = 0.21\n", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains("NaN"), "{e}");
+        assert!(e.contains("`platform.p_max_m` = 0.21"), "{e}");
+        assert!(e.contains("`platform.p_min_m` = 0.203"), "{e}");
+        assert!(e.contains("home slider position"), "{e}");
+        // A soft margin that pushes the soft stroke past home names it too.
+        let e = CabinetConfig::from_toml(
+            "[platform]\np_max_m = 0.27\n[limits]\nslider_soft_margin_m = 0.03\n",
+            Path::new("c.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("`limits.slider_soft_margin_m` = 0.03") && e.contains("soft stroke"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_unknown_table_lists_every_table() {
+        let e = CabinetConfig::from_toml(
+            "[limits]\nslider_speed_mps = 0.2\n\n[bogus]\nx = 1\n",
+            Path::new("u.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("u.toml") && e.contains("line 4") && e.contains("`bogus`"),
+            "{e}"
+        );
+        for t in TABLES {
+            assert!(e.contains(&format!("`{t}`")), "{t} missing: {e}");
+        }
     }
 
     #[test]

@@ -208,11 +208,7 @@ impl Controller {
             cue,
             cmd_target: target,
             cmd,
-            counts: [
-                axes.slider_counts(p1),
-                axes.slider_counts(p2),
-                axes.turntable_counts(tt),
-            ],
+            counts: axes.to_counts([p1, p2, tt]).map(i64::from),
             sent_pose,
             onset_sent,
             limited,

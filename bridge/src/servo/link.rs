@@ -8,7 +8,7 @@
 
 use super::protocol::{self, CommandFrame, DecodeError, Frame, StatusFrame};
 use super::smc3;
-use super::{counts_to_si, si_to_counts, ServoConfig, ServoFormat, Smc3Scaling};
+use super::{ServoConfig, ServoFormat, Smc3Scaling};
 use crate::config::AxesConfig;
 use std::io::{ErrorKind, Read, Write};
 
@@ -47,7 +47,7 @@ impl ServoCommand {
     pub fn new(axes: &AxesConfig, position: [f64; 3], flags: u16) -> Self {
         Self {
             position,
-            counts: si_to_counts(axes, position),
+            counts: axes.to_counts(position),
             flags,
         }
     }
@@ -380,7 +380,7 @@ impl LinkHealth {
             errors: report.errors,
             unacked: report.unacked,
             faults: report.latest.map_or(0, |s| s.faults),
-            measured: report.latest.map(|s| counts_to_si(axes, s.positions)),
+            measured: report.latest.map(|s| axes.to_si(s.positions)),
             acks_expected: report.acks_expected,
             send_failed: false,
         }

@@ -13,7 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::protocol::{self, faults, flags, CommandFrame, ControllerMode, Frame, StatusFrame};
-use super::{si_to_counts, ServoConfig};
+use super::ServoConfig;
 use crate::config::CabinetConfig;
 use cueing::limiter::{AxisLimiter, AxisLimits, LimitError};
 use std::collections::VecDeque;
@@ -52,25 +52,19 @@ impl SimConfig {
         let axes = &cabinet.axes;
         let lim = cabinet.axis_limits();
         let p = &cabinet.platform;
-        let hard_lo = si_to_counts(
-            axes,
-            [p.p_min_m, p.p_min_m, p.turntable_min_deg.to_radians()],
-        );
-        let hard_hi = si_to_counts(
-            axes,
-            [p.p_max_m, p.p_max_m, p.turntable_max_deg.to_radians()],
-        );
+        let hard_lo = axes.to_counts([p.p_min_m, p.p_min_m, p.turntable_min_deg.to_radians()]);
+        let hard_hi = axes.to_counts([p.p_max_m, p.p_max_m, p.turntable_max_deg.to_radians()]);
         let per_unit = [
-            si_to_counts(axes, [axes.slider.zero_m + 1.0, 0.0, 0.0])[0] as f64,
-            si_to_counts(axes, [axes.slider.zero_m + 1.0, 0.0, 0.0])[0] as f64,
-            si_to_counts(axes, [0.0, 0.0, 1.0])[2] as f64,
+            axes.to_counts([axes.slider.zero_m + 1.0, 0.0, 0.0])[0] as f64,
+            axes.to_counts([axes.slider.zero_m + 1.0, 0.0, 0.0])[0] as f64,
+            axes.to_counts([0.0, 0.0, 1.0])[2] as f64,
         ];
         let park_si = [
             servo.park_slider_m.unwrap_or(lim[0].min),
             servo.park_slider_m.unwrap_or(lim[1].min),
             0.0,
         ];
-        let park = si_to_counts(axes, park_si).map(f64::from);
+        let park = axes.to_counts(park_si).map(f64::from);
         Self {
             min: hard_lo.map(f64::from),
             max: hard_hi.map(f64::from),
