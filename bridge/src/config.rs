@@ -44,7 +44,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A value breaks its limit.
-    #[error("config field `{field}` = {value}: {limit}")]
+    #[error("config field `{field}` = {value:?}: {limit}")]
     Invalid {
         /// The field, as a dotted TOML path.
         field: String,
@@ -73,7 +73,7 @@ pub const PERIOD_RANGE_S: (f64, f64) = (0.001, 0.020);
 fn fields(pairs: &[(&str, f64)], limit: impl Into<String>) -> ConfigError {
     let fields = pairs
         .iter()
-        .map(|(f, v)| format!("`{f}` = {v}"))
+        .map(|(f, v)| format!("`{f}` = {v:?}"))
         .collect::<Vec<_>>()
         .join(", ");
     ConfigError::Fields {
@@ -950,7 +950,7 @@ impl CabinetConfig {
             return Err(invalid(
                 "cueing.period_s",
                 t,
-                format!("must lie in [{t_lo}, {t_hi}] s (the control rates the cabinet can hold: 50 Hz to 1 kHz)"),
+                format!("must lie in [{t_lo:?}, {t_hi:?}] s (the control rates the cabinet can hold: 50 Hz to 1 kHz)"),
             ));
         }
         self.cueing.validate().map_err(|e| match e {

@@ -23,6 +23,7 @@
 //! # Ok::<(), bridge::fdm::FdmError>(())
 //! ```
 
+use crate::script::{ScriptError, ScriptInfo, SEGMENT_PROPERTY};
 use jsbsim_sys as sys;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::marker::PhantomData;
@@ -64,9 +65,12 @@ pub enum FdmError {
     /// A path or name that cannot be passed to C (interior NUL or not UTF-8).
     #[error("cannot pass {0:?} to JSBSim: it is not valid UTF-8 or holds a NUL byte")]
     BadString(String),
-    /// The time step is not a positive finite number of seconds.
-    #[error("time step must be a positive number of seconds, got {0}")]
+    /// The time step is outside [`crate::script::DT_RANGE_S`].
+    #[error("time step dt = {0} s must lie in [0.0001, 1) s (JSBSim aborts at 1 s or more, and a step of 0 or less never advances)")]
     BadTimeStep(f64),
+    /// A script the bridge refuses before JSBSim sees it.
+    #[error(transparent)]
+    Script(#[from] ScriptError),
     /// Stepping before anything was loaded.
     #[error("nothing loaded: load a script or a model before stepping")]
     NotLoaded,
@@ -106,47 +110,7 @@ pub fn default_root() -> PathBuf {
         .unwrap_or_else(|| jsbsim_sys::data_dir().to_path_buf())
 }
 
-/// The state of the aircraft after one JSBSim step, in SI units.
-///
-/// Vectors are in JSBSim's **body axes** (x forward, y right, z down); the
-/// cueing converts them to the platform frame once, at its boundary
-/// (`cueing::frames`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct VehicleSample {
-    /// Simulation time, s.
-    pub t_s: f64,
-    /// Specific force at the pilot's eye point, body axes, m/s² (gravity
-    /// excluded from the forces: about `[0, 0, −9.81]` at rest).
-    pub specific_force_body: [f64; 3],
-    /// Body angular rates `p, q, r`, rad/s.
-    pub body_rates: [f64; 3],
-    /// Body angular accelerations `ṗ, q̇, ṙ`, rad/s².
-    pub body_accel: [f64; 3],
-    /// Euler angles `φ` (roll), `θ` (pitch), `ψ` (heading), rad.
-    pub euler: [f64; 3],
-    /// Calibrated airspeed, m/s.
-    pub vc_mps: f64,
-    /// Altitude above ground level, m.
-    pub h_agl_m: f64,
-    /// Whether any landing gear carries weight.
-    pub weight_on_wheels: bool,
-    /// Flight segment: the script's `bridge/segment` property (0 when the
-    /// script declares none).
-    pub segment: u32,
-}
-
-impl VehicleSample {
-    /// Whether every number in the sample is finite.
-    pub fn is_finite(&self) -> bool {
-        let v = [self.t_s, self.vc_mps, self.h_agl_m];
-        v.iter()
-            .chain(&self.specific_force_body)
-            .chain(&self.body_rates)
-            .chain(&self.body_accel)
-            .chain(&self.euler)
-            .all(|x| x.is_finite())
-    }
-}
+pub use crate::vehicle::VehicleSample;
 
 /// The properties a [`VehicleSample`] is made of, and their unit factors.
 const SAMPLE_PROPERTIES: [(&str, f64); 16] = [
@@ -167,10 +131,6 @@ const SAMPLE_PROPERTIES: [(&str, f64); 16] = [
     ("gear/wow", 1.0),
     ("simulation/sim-time-sec", 1.0),
 ];
-
-/// The property a script sets to number its flight segments (see
-/// [`crate::script`]).
-pub const SEGMENT_PROPERTY: &str = "bridge/segment";
 
 /// One JSBSim instance.
 ///
@@ -316,33 +276,52 @@ impl Fdm {
         })
     }
 
-    /// The data root this instance reads aircraft from.
-    pub fn root(&self) -> &Path {
-        &self.root
-    }
-
     /// Loads a JSBSim script (it names its aircraft and initial conditions)
-    /// and runs the initial conditions.
+    /// and runs the initial conditions; returns the script's header, read
+    /// and validated once ([`ScriptInfo::read`]).
     ///
     /// `dt`: the step in seconds, or `None` for the script's own.
     /// `ic`: an initial-conditions file to use instead of the script's.
-    pub fn load_script(&mut self, script: &Path, dt: Option<f64>, ic: Option<&Path>) -> Result<()> {
+    pub fn load_script(
+        &mut self,
+        script: &Path,
+        dt: Option<f64>,
+        ic: Option<&Path>,
+    ) -> Result<ScriptInfo> {
+        if !script.is_file() {
+            return Err(FdmError::ScriptNotFound(script.to_path_buf()));
+        }
+        let info = ScriptInfo::read(script)?;
+        self.load_script_info(script, &info, dt, ic)?;
+        Ok(info)
+    }
+
+    /// Loads a JSBSim script whose header `info` the caller has already
+    /// read: checks the step and the flight's length
+    /// ([`ScriptInfo::check_run`]) and the aircraft before JSBSim sees the
+    /// script, so nothing JSBSim would abort on reaches it.
+    pub fn load_script_info(
+        &mut self,
+        script: &Path,
+        info: &ScriptInfo,
+        dt: Option<f64>,
+        ic: Option<&Path>,
+    ) -> Result<()> {
         if !script.is_file() {
             return Err(FdmError::ScriptNotFound(script.to_path_buf()));
         }
         if let Some(dt) = dt {
-            if !(dt.is_finite() && dt > 0.0) {
+            if crate::script::check_dt(dt, "dt").is_err() {
                 return Err(FdmError::BadTimeStep(dt));
             }
         }
+        info.check_run(dt, script)?;
         if let Some(ic) = ic {
             if !ic.is_file() {
                 return Err(FdmError::InitFileNotFound(ic.to_path_buf()));
             }
         }
-        if let Ok(meta) = crate::script::ScriptInfo::read(script) {
-            self.check_aircraft(&meta.aircraft)?;
-        }
+        self.check_aircraft(&info.aircraft)?;
         let c_script = c_path(&absolute(script))?;
         let c_ic = ic.map(|p| c_path(&absolute(p))).transpose()?;
         // SAFETY: valid instance and C strings.
@@ -360,7 +339,7 @@ impl Fdm {
     /// Loads an aircraft by name and an initial-conditions file, then runs
     /// the initial conditions; `dt` is the step in seconds.
     pub fn load_model(&mut self, aircraft: &str, ic: &Path, dt: f64) -> Result<()> {
-        if !(dt.is_finite() && dt > 0.0) {
+        if crate::script::check_dt(dt, "dt").is_err() {
             return Err(FdmError::BadTimeStep(dt));
         }
         self.check_aircraft(aircraft)?;

@@ -1,4 +1,5 @@
-//! Flying a JSBSim script headless, as fast as the machine allows.
+//! Flying a JSBSim script headless, as fast as the machine allows, after
+//! validating the script ([`load`]).
 
 use crate::fdm::{Fdm, FdmError, FdmOptions, VehicleSample};
 use crate::script::{ScriptError, ScriptInfo};
@@ -81,11 +82,18 @@ pub struct FlightSummary {
 
 /// Loads a script into a new instance, using initial conditions kept beside
 /// the script when it has them.
+///
+/// The script is read once and validated before JSBSim is created
+/// (`docs/design.md §11`): its step (or `options.dt_s`) in
+/// [`crate::script::DT_RANGE_S`], its start and end finite and at most
+/// [`crate::script::MAX_DURATION_S`] apart, its segment numbers at most
+/// [`crate::script::MAX_SEGMENT`]. A refused script writes nothing.
 pub fn load(options: &FlyOptions) -> Result<(Fdm, ScriptInfo), FlyError> {
     if !options.script.is_file() {
         return Err(FdmError::ScriptNotFound(options.script.clone()).into());
     }
     let info = ScriptInfo::read(&options.script)?;
+    info.check_run(options.dt_s, &options.script)?;
     let fdm_opts = FdmOptions {
         root: options.root.clone(),
         output_dir: options
@@ -94,7 +102,7 @@ pub fn load(options: &FlyOptions) -> Result<(Fdm, ScriptInfo), FlyError> {
     };
     let mut fdm = Fdm::new(&fdm_opts)?;
     let ic = info.local_initial_conditions(&options.script);
-    fdm.load_script(&options.script, options.dt_s, ic.as_deref())?;
+    fdm.load_script_info(&options.script, &info, options.dt_s, ic.as_deref())?;
     Ok((fdm, info))
 }
 

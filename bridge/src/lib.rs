@@ -17,3 +17,4 @@ pub mod tick;
 pub mod timing;
 pub mod trace;
 pub mod tune;
+pub mod vehicle;

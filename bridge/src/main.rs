@@ -37,7 +37,7 @@ enum Command {
     /// Optimise the platform geometry (spread angle and more) with the GA.
     Design(cmd::design::DesignArgs),
     /// Workspace figures at a spread angle, and the inverse kinematics of a pose.
-    Workspace(cmd::design::WorkspaceArgs),
+    Workspace(cmd::workspace::WorkspaceArgs),
     /// A virtual servo controller (xmotion protocol) on a pseudo-terminal, with fault injection.
     ServoSim(cmd::servo_sim::ServoSimArgs),
     /// Real-time benchmarks of the cabinet runtime against servo-sim.
@@ -54,15 +54,34 @@ fn main() -> ExitCode {
         Command::Tune(args) => cmd::tune::run_tune(args),
         Command::Run(args) => cmd::run::run_cabinet(args),
         Command::Design(args) => cmd::design::run_design(args),
-        Command::Workspace(args) => cmd::design::run_workspace(args),
+        Command::Workspace(args) => cmd::workspace::run_workspace(args),
         Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),
         Command::Bench(args) => cmd::bench::run_bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", error_chain(&err));
             ExitCode::from(2)
         }
     }
+}
+
+/// The error and its causes joined by ": ", leaving out a cause whose text
+/// the message before it already ends with (an error that prints its
+/// source, as `cannot read PATH: No such file…`, would otherwise print it
+/// twice).
+fn error_chain(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.ends_with(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }

@@ -1596,7 +1596,6 @@ mod tests {
                 start_s: 0.0,
                 end_s: 10.0,
                 dt_s: None,
-                events: vec![],
                 segments: segments.iter().map(|s| s.to_string()).collect(),
             },
             ticks,

@@ -243,9 +243,10 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
             weight_on_wheels: get(8)? != 0.0,
             segment: {
                 let s = get(9)?;
-                if s < 0.0 || s.fract() != 0.0 {
+                let max = crate::script::MAX_SEGMENT;
+                if !(s >= 0.0 && s.fract() == 0.0 && s <= max as f64) {
                     return Err(bad(format!(
-                        "column `segment` must be a whole number >= 0, got {s}"
+                        "column `segment` must be a whole number in 0..={max}, got {s}"
                     )));
                 }
                 s as u32

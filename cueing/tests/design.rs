@@ -108,16 +108,14 @@ fn ga_is_deterministic_and_its_history_is_best_so_far() {
 
 #[test]
 fn literal_symmetry_scale_makes_symmetry_dominate() {
-    let inputs = DesignInputs {
-        symmetry_scale: cueing::design::SymmetryScale::DifferenceAt45,
-        ..DesignInputs::default()
-    };
     let pr = DesignProblem::new(
         GeometryParams::default(),
         vec![phi_bound()],
-        inputs,
+        DesignInputs::default(),
         Percentages::parse("10,80,10").unwrap(),
     )
+    .unwrap()
+    .with_symmetry_scale(cueing::design::SymmetryScale::DifferenceAt45)
     .unwrap();
     let b = brent(|x| pr.cost(&[x]), deg(21.0), deg(69.0), 1e-8);
     assert!(
@@ -130,23 +128,22 @@ fn literal_symmetry_scale_makes_symmetry_dominate() {
 #[test]
 fn cost_is_the_weight_sum_at_the_reference() {
     // With the literal (2.33) scale every index weighs exactly its share at 45°.
-    let lit = DesignInputs {
-        symmetry_scale: cueing::design::SymmetryScale::DifferenceAt45,
-        ..DesignInputs::default()
-    };
-    let mk = |w: &str, inputs: DesignInputs| {
+    let lit = cueing::design::SymmetryScale::DifferenceAt45;
+    let mk = |w: &str, scale: cueing::design::SymmetryScale| {
         DesignProblem::new(
             GeometryParams::default(),
             vec![phi_bound()],
-            inputs,
+            DesignInputs::default(),
             Percentages::parse(w).unwrap(),
         )
+        .unwrap()
+        .with_symmetry_scale(scale)
         .unwrap()
     };
     assert!((mk("40,30,30", lit).cost(&[deg(45.0)]) - 1.0).abs() < 1e-12);
     assert!((mk("80,10,0", lit).cost(&[deg(45.0)]) - 0.9).abs() < 1e-12);
     // With the default scale the symmetry share is Δ/max(β_max, γ_max) at 45°.
-    let pr = mk("80,10,10", DesignInputs::default());
+    let pr = mk("80,10,10", Default::default());
     let r = *pr.reference();
     let want = 0.8 * r.symmetry / r.pitch_up_max.max(r.roll_left_max) + 0.2;
     assert!((pr.cost(&[deg(45.0)]) - want).abs() < 1e-12);

@@ -41,26 +41,12 @@ pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
     let samples = read_vehicle_csv(&args.input)?;
     let mut info = match &args.script {
         Some(s) => ScriptInfo::read(s)?,
-        None => ScriptInfo {
-            name: args.input.display().to_string(),
-            aircraft: String::new(),
-            initialize: String::new(),
-            start_s: samples[0].t_s,
-            end_s: samples.last().map_or(0.0, |s| s.t_s),
-            dt_s: None,
-            events: Vec::new(),
-            segments: Vec::new(),
-        },
+        None => ScriptInfo::for_trace(
+            args.input.display().to_string(),
+            samples[0].t_s,
+            samples.last().map_or(0.0, |s| s.t_s),
+        ),
     };
-    let max_seg = samples.iter().map(|s| s.segment).max().unwrap_or(0) as usize;
-    while info.segments.len() <= max_seg {
-        let k = info.segments.len();
-        info.segments.push(if k == 0 {
-            "(start)".into()
-        } else {
-            format!("segment {k}")
-        });
-    }
     let base = cabinet(args.cue.config.as_deref())?;
     let aircraft = args
         .aircraft

@@ -1,5 +1,5 @@
-//! `bridge design` (GA optimisation of the platform geometry, chapter 2) and
-//! `bridge workspace` (workspace figures and the inverse kinematics of a pose).
+//! `bridge design`: GA optimisation of the platform geometry (chapter 2),
+//! checked against Brent, with its curves and history.
 //!
 //! Degrees and millimetre-free metres at this edge only; everything inside is
 //! SI (rad, m).
@@ -11,8 +11,7 @@ use cueing::design::{
     brent, minimise_ga, sweep_spread_angle, DesignInputs, DesignParam, DesignProblem, GaConfig,
     Generation, Indices, ParamBound, Percentages, SymmetryScale,
 };
-use cueing::frames::EulerPose;
-use cueing::kinematics::{Geometry, GeometryParams, X360};
+use cueing::kinematics::{Geometry, GeometryParams};
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -87,21 +86,6 @@ pub struct DesignArgs {
     pub json: bool,
 }
 
-/// Arguments of `bridge workspace`.
-#[derive(Debug, Args)]
-pub struct WorkspaceArgs {
-    /// Spread angle φ, degrees, in (0, 90).
-    #[arg(long, default_value_t = 45.0)]
-    pub phi: f64,
-    /// A cockpit pose `yaw,pitch,roll` in degrees to run through the inverse
-    /// kinematics.
-    #[arg(long, allow_hyphen_values = true)]
-    pub pose: Option<String>,
-    /// Print the result as JSON.
-    #[arg(long)]
-    pub json: bool,
-}
-
 /// Parses `--objective`.
 fn parse_objective(text: &str) -> anyhow::Result<Percentages> {
     let p = match text.trim() {
@@ -153,7 +137,9 @@ fn parse_bound(text: &str) -> anyhow::Result<ParamBound> {
     Ok(ParamBound { param, lo, hi })
 }
 
-fn check_phi(phi: f64, field: &str) -> anyhow::Result<f64> {
+/// A spread angle `phi` in degrees, checked to lie in (0, 90), in rad;
+/// `field` names the option in the error.
+pub(super) fn check_phi(phi: f64, field: &str) -> anyhow::Result<f64> {
     if !(phi > 0.0 && phi < 90.0) {
         bail!("{field} {phi}: the spread angle must lie inside (0, 90) degrees");
     }
@@ -231,10 +217,6 @@ pub fn run_design(args: DesignArgs) -> anyhow::Result<()> {
         com_z: args.com_z,
         slider_speed: args.slider_speed,
         grid: args.grid,
-        symmetry_scale: match args.symmetry_scale {
-            ScaleArg::Range => SymmetryScale::RangeAt45,
-            ScaleArg::Difference => SymmetryScale::DifferenceAt45,
-        },
         ..DesignInputs::default()
     };
     for (field, v) in [
@@ -250,7 +232,11 @@ pub fn run_design(args: DesignArgs) -> anyhow::Result<()> {
     if inputs.grid < 2 {
         bail!("--grid {}: must be at least 2", inputs.grid);
     }
-    let problem = DesignProblem::new(base, bounds, inputs, pct)?;
+    let scale = match args.symmetry_scale {
+        ScaleArg::Range => SymmetryScale::RangeAt45,
+        ScaleArg::Difference => SymmetryScale::DifferenceAt45,
+    };
+    let problem = DesignProblem::new(base, bounds, inputs, pct)?.with_symmetry_scale(scale)?;
     let cfg = GaConfig {
         seed: args.seed,
         generations: args.generations,
@@ -533,136 +519,6 @@ fn write_figures(
                     .collect(),
             )],
         )?;
-    }
-    Ok(())
-}
-
-#[derive(Serialize)]
-struct PoseReport {
-    yaw_deg: f64,
-    pitch_deg: f64,
-    roll_deg: f64,
-    p1_m: Option<f64>,
-    p2_m: Option<f64>,
-    turntable_deg: Option<f64>,
-    base_pitch_deg: Option<f64>,
-    base_roll_deg: Option<f64>,
-    error: Option<String>,
-}
-
-#[derive(Serialize)]
-struct WorkspaceReport {
-    phi_deg: f64,
-    pitch_up_max_deg: f64,
-    pitch_down_max_deg: f64,
-    roll_left_max_deg: f64,
-    roll_right_max_deg: f64,
-    home_slider_m: f64,
-    p_min_m: f64,
-    p_max_m: f64,
-    tilt_limit_deg: f64,
-    pose: Option<PoseReport>,
-}
-
-fn parse_pose(text: &str) -> anyhow::Result<EulerPose> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--pose {text:?}: expected yaw,pitch,roll in degrees"))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        bail!("--pose {text:?}: expected three finite numbers yaw,pitch,roll in degrees");
-    }
-    Ok(EulerPose::from_degrees(v[0], v[1], v[2]))
-}
-
-/// Runs `bridge workspace`.
-pub fn run_workspace(args: WorkspaceArgs) -> anyhow::Result<()> {
-    let phi = check_phi(args.phi, "--phi")?;
-    let geometry = Geometry::table1_at(phi)?;
-    let seat = X360::new(geometry, cueing::kinematics::x360::DEFAULT_SLIDER_SPEED)?;
-    let x2 = seat.x2();
-    let pitch = x2.pitch_interval_at_roll(0.0);
-    let roll = x2.roll_interval_at_pitch(0.0);
-    let pose = match &args.pose {
-        Some(text) => {
-            let pose = parse_pose(text)?;
-            let mut r = PoseReport {
-                yaw_deg: pose.yaw.to_degrees(),
-                pitch_deg: pose.pitch.to_degrees(),
-                roll_deg: pose.roll.to_degrees(),
-                p1_m: None,
-                p2_m: None,
-                turntable_deg: None,
-                base_pitch_deg: None,
-                base_roll_deg: None,
-                error: None,
-            };
-            if let Ok((base, _)) = X360::split(&pose) {
-                r.base_pitch_deg = Some(base.pitch.to_degrees());
-                r.base_roll_deg = Some(base.roll.to_degrees());
-            }
-            match seat.inverse(&pose) {
-                Ok(m) => {
-                    r.p1_m = Some(m.p1);
-                    r.p2_m = Some(m.p2);
-                    r.turntable_deg = Some(m.turntable.to_degrees());
-                }
-                Err(e) => r.error = Some(e.to_string()),
-            }
-            Some(r)
-        }
-        None => None,
-    };
-    let report = WorkspaceReport {
-        phi_deg: args.phi,
-        pitch_up_max_deg: (-pitch.lo).to_degrees(),
-        pitch_down_max_deg: pitch.hi.to_degrees(),
-        roll_left_max_deg: roll.hi.to_degrees(),
-        roll_right_max_deg: (-roll.lo).to_degrees(),
-        home_slider_m: geometry.home_slider(),
-        p_min_m: geometry.p_min(),
-        p_max_m: geometry.p_max(),
-        tilt_limit_deg: x2.tilt_limit().to_degrees(),
-        pose,
-    };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-        return Ok(());
-    }
-    println!("X-2 (Table 1) at φ = {:.3}°", report.phi_deg);
-    println!(
-        "  β_max {:.3}° nose up (both sliders at p_min), {:.3}° nose down (at p_max)",
-        report.pitch_up_max_deg, report.pitch_down_max_deg
-    );
-    println!(
-        "  γ_max {:.3}° left side up, {:.3}° right side up",
-        report.roll_left_max_deg, report.roll_right_max_deg
-    );
-    println!(
-        "  home slider {:.5} m (stroke {:.4}–{:.4} m); reachable tilt up to {:.2}°",
-        report.home_slider_m, report.p_min_m, report.p_max_m, report.tilt_limit_deg
-    );
-    if let Some(p) = &report.pose {
-        println!(
-            "  pose yaw {:.3}°, pitch {:.3}°, roll {:.3}°:",
-            p.yaw_deg, p.pitch_deg, p.roll_deg
-        );
-        if let (Some(b), Some(r)) = (p.base_pitch_deg, p.base_roll_deg) {
-            println!("    base pitch {b:.4}°, base roll {r:.4}°");
-        }
-        match (&p.error, p.p1_m, p.p2_m, p.turntable_deg) {
-            (None, Some(p1), Some(p2), Some(t)) => {
-                println!("    p1 = {p1:.6} m, p2 = {p2:.6} m, turntable = {t:.4}°")
-            }
-            (Some(e), ..) => println!("    unreachable: {e}"),
-            _ => {}
-        }
-    }
-    if let Some(p) = &report.pose {
-        if let Some(e) = &p.error {
-            bail!("pose is outside the workspace: {e}");
-        }
     }
     Ok(())
 }

@@ -10,3 +10,4 @@ pub mod report;
 pub mod run;
 pub mod servo_sim;
 pub mod tune;
+pub mod workspace;

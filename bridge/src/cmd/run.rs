@@ -74,7 +74,7 @@ pub fn load_script(script: &Path) -> anyhow::Result<(Fdm, String)> {
     let mut fdm = Fdm::new(&FdmOptions::default())?;
     let info = ScriptInfo::read(script)?;
     let ic = info.local_initial_conditions(script);
-    fdm.load_script(script, None, ic.as_deref())
+    fdm.load_script_info(script, &info, None, ic.as_deref())
         .with_context(|| format!("loading {} (the seat stays parked)", script.display()))?;
     Ok((fdm, info.aircraft))
 }

@@ -1,7 +1,6 @@
-//! The design indices of chapter 2 (SPEC section 3): workspace size and
+//! The design indices of chapter 2 (`docs/design.md §3`): workspace size and
 //! symmetry, the kinetic-energy index and the gravity index.
 
-use super::weights::SymmetryScale;
 use crate::frames::G0;
 use crate::kinematics::{BaseAngles, Geometry, X2};
 use serde::{Deserialize, Serialize};
@@ -38,8 +37,6 @@ pub struct DesignInputs {
     /// Grid points per slider over the stroke for the maxima of T and ‖∇V‖
     /// (the maxima are taken over this grid). Default 21.
     pub grid: usize,
-    /// What the symmetry weight is normalised by (see [`SymmetryScale`]).
-    pub symmetry_scale: SymmetryScale,
 }
 
 impl Default for DesignInputs {
@@ -54,7 +51,6 @@ impl Default for DesignInputs {
             symmetry_pitch_weight: 1.0,
             symmetry_roll_weight: 1.0,
             grid: 21,
-            symmetry_scale: SymmetryScale::RangeAt45,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! and the cost that the GA and the bounded 1-D optimiser minimise.
 
 use super::indices::{DesignInputs, Indices};
-use super::weights::{Percentages, Weights, WeightsError};
+use super::weights::{Percentages, SymmetryScale, Weights, WeightsError};
 use crate::kinematics::{Geometry, GeometryError, GeometryParams};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -106,6 +106,7 @@ pub struct DesignProblem {
     base: GeometryParams,
     params: Vec<ParamBound>,
     inputs: DesignInputs,
+    pct: Percentages,
     weights: Weights,
     reference: Indices,
     home_fraction: f64,
@@ -149,15 +150,24 @@ impl DesignProblem {
         let home_fraction = (g.home_slider() - g.p_min()) / (g.p_max() - g.p_min());
         let reference_geometry = g.with_spread_angle(45f64.to_radians())?;
         let reference = Indices::compute(&reference_geometry, &inputs);
-        let weights = Weights::normalised(&pct, &reference, inputs.symmetry_scale)?;
+        let weights = Weights::normalised(&pct, &reference, SymmetryScale::default())?;
         Ok(Self {
             base,
             params,
             inputs,
+            pct,
             weights,
             reference,
             home_fraction,
         })
+    }
+
+    /// The same problem with the symmetry weight normalised by `scale`
+    /// instead of the default [`SymmetryScale::RangeAt45`] (the weights are
+    /// recomputed from the 45° reference).
+    pub fn with_symmetry_scale(mut self, scale: SymmetryScale) -> Result<Self, DesignError> {
+        self.weights = Weights::normalised(&self.pct, &self.reference, scale)?;
+        Ok(self)
     }
 
     /// The varied parameters and their bounds.
