@@ -150,11 +150,21 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut lines = io::BufReader::new(file).lines();
+    parse_vehicle_csv(io::BufReader::new(file), path)
+}
+
+/// Reads a vehicle trace from `input` as [`read_vehicle_csv`] does; `path`
+/// only names it in errors (the fuzz target feeds it bytes).
+pub fn parse_vehicle_csv(
+    input: impl BufRead,
+    path: &Path,
+) -> Result<Vec<VehicleSample>, TraceError> {
+    let mut lines = input.lines();
     let header = match lines.next() {
-        Some(h) => h.map_err(|source| TraceError::Io {
+        Some(h) => h.map_err(|source| TraceError::BadRow {
             path: path.to_path_buf(),
-            source,
+            line: 1,
+            message: source.to_string(),
         })?,
         None => {
             return Err(TraceError::Empty {
@@ -189,9 +199,10 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
     let mut last_t = f64::NEG_INFINITY;
     for (i, line) in lines.enumerate() {
         let line_no = i + 2;
-        let line = line.map_err(|source| TraceError::Io {
+        let line = line.map_err(|source| TraceError::BadRow {
             path: path.to_path_buf(),
-            source,
+            line: line_no,
+            message: source.to_string(),
         })?;
         if line.trim().is_empty() {
             continue;
