@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 ///
 /// The defaults are assumptions, chosen so the published trends appear:
 /// * the kinetic-energy index rises with φ over 21°–69° only if pitch inertia
-///   dominates (under SPEC's `|ṗ_i| ≤ v_max` definition it does for
+///   dominates (under the `|ṗ_i| ≤ v_max` definition of `docs/design.md §3` it does for
 ///   `I_y/I_x ≳ 7`; with `I_x = I_y` its minimum is near 45°): `I_x = 10`,
 ///   `I_y = 80` kg·m²;
 /// * the gravity index `‖∇V‖∞` has its minimum near φ ≈ 33° with the centre
