@@ -8,7 +8,7 @@ use std::path::Path;
 /// Writes the report files of a run into `out` and prints the summary.
 pub fn finish(result: &PipelineResult, cabinet: &CabinetConfig, out: &Path) -> anyhow::Result<()> {
     let report = bridge::report::build(result, cabinet);
-    let files = bridge::report::write(&report, result, out)?;
+    let files = bridge::report::write(&report, out)?;
     print!("{}", bridge::report::summary_table(&report));
     println!(
         "report: {} and {} ({} files)",
