@@ -658,6 +658,7 @@ mod tests {
     use crate::script::ScriptInfo;
     use cueing::frames::{rotation_zyx, EulerPose, Vec3, G0};
     use cueing::kinematics::MotorCommand;
+    use cueing::perception::{PerceptionParams, Vestibular};
     use std::f64::consts::PI;
 
     const T: f64 = 0.01;
@@ -1080,6 +1081,194 @@ mod tests {
         assert!(!r.findings.iter().any(|f| f.contains("no better")));
     }
 
+    /// An aircraft input with rotation and force content on every axis.
+    fn lively(k: usize, o: &mut TickOut) {
+        let t = k as f64 * T;
+        o.input.specific_force = Vec3::new(
+            1.5 * (0.7 * t).sin(),
+            -0.8 * (1.1 * t).sin(),
+            G0 + 0.9 * (0.5 * t).cos(),
+        );
+        o.input.angular_velocity = Vec3::new(
+            0.3 * (0.9 * t).sin(),
+            0.2 * (0.4 * t).cos(),
+            -0.15 * (0.6 * t).sin(),
+        );
+    }
+
+    #[test]
+    fn the_still_seats_perceived_error_is_the_aircrafts_perceived_signal_dead_zoned() {
+        let n = 3000;
+        let ticks = flight(n, |k, _, o| {
+            lively(k, o);
+            0
+        });
+        let r = report(ticks.clone());
+        // Independently: the aircraft through the models, minus what a still
+        // rider perceives (K·g on z, nothing else), dead-zoned.
+        let p = PerceptionParams::default();
+        let mut v = Vestibular::new(&p, T).unwrap();
+        let thr = perceived::thresholds(&p);
+        let still = [0.0, 0.0, p.otolith.gain * G0, 0.0, 0.0, 0.0];
+        let mut sum = [0.0; 6];
+        for t in ticks.iter().filter(|t| t.algorithm == Algorithm::Roma) {
+            let i = &t.out.input;
+            let a = perceived::channels(&v.step(&i.specific_force, &i.angular_velocity));
+            for c in 0..6 {
+                sum[c] += cueing::perception::dead_zone(still[c] - a[c], thr[c]).powi(2);
+            }
+        }
+        let want = sum.map(|x| (x / n as f64).sqrt());
+        let got = r.whole_flight.seat(STILL_SEAT).unwrap().perceived;
+        for (c, (g, w)) in got.rms_error.to_array().iter().zip(want).enumerate() {
+            assert!((g - w).abs() < 1e-9 * (1.0 + w), "channel {c}: {g} vs {w}");
+        }
+        assert!(
+            want.iter().all(|w| *w > 0.0),
+            "every channel has content: {want:?}"
+        );
+        let score = (want
+            .iter()
+            .zip(thr)
+            .map(|(w, t)| (w / t).powi(2))
+            .sum::<f64>()
+            / 6.0)
+            .sqrt();
+        assert!((got.score - score).abs() < 1e-9 * score);
+        // A still rider feels nothing, so it never gives a false cue on the
+        // rotation channels.
+        assert_eq!(got.false_cues.ticks.roll + got.false_cues.ticks.pitch, 0);
+        assert_eq!(got.correlation.roll, None);
+    }
+
+    #[test]
+    fn a_seat_that_reproduces_the_aircrafts_rotation_scores_zero_on_rotation() {
+        let pose = |k: usize| {
+            let t = k as f64 * T;
+            EulerPose::new(
+                0.3 * (0.5 * t).sin(),
+                0.1 * (0.8 * t).sin(),
+                -0.12 * (0.6 * t).cos(),
+            )
+        };
+        let at = |k: usize| {
+            if k == usize::MAX {
+                EulerPose::HOME
+            } else {
+                pose(k)
+            }
+        };
+        let r = report(flight(3000, |k, _, o| {
+            o.sent_pose = pose(k);
+            // The aircraft rotates exactly as the seat does (the seat's
+            // cockpit angular velocity from its pose history).
+            let m = cueing::perception::head_motion(
+                &pose(k),
+                &at(k.wrapping_sub(1)),
+                &at(k.wrapping_sub(2)),
+                T,
+                0.9,
+                0.9,
+            );
+            o.input.angular_velocity = m.angular_velocity;
+            0
+        }));
+        let roma = r.whole_flight.seat("roma").unwrap().perceived;
+        assert_eq!(roma.rms_error.roll, 0.0);
+        assert_eq!(roma.rms_error.pitch, 0.0);
+        assert_eq!(roma.rms_error.yaw, 0.0);
+        assert_eq!(
+            roma.false_cues.ticks.roll + roma.false_cues.ticks.pitch + roma.false_cues.ticks.yaw,
+            0
+        );
+        assert!(roma.correlation.roll.unwrap() > 1.0 - 1e-12);
+        // The still seat misses that rotation.
+        let still = r.whole_flight.seat(STILL_SEAT).unwrap().perceived;
+        assert!(still.rms_error.roll > 0.0 && still.rms_error.yaw > 0.0);
+    }
+
+    #[test]
+    fn head_onset_jerk_and_bound_counts() {
+        let cab = CabinetConfig::default();
+        let bound = cab.cueing.head_height_pitch_m * cab.cueing.limits.pitch_roll_accel_rad_s2;
+        // Onset x: 0 except ticks 10..20 at 0.5·bound, tick 50 at exactly the
+        // bound and tick 60 at 2·bound (over); the limiter acts on tick 60.
+        let onset = |k: usize| match k {
+            10..=19 => 0.5 * bound,
+            50 => bound,
+            60 => 2.0 * bound,
+            _ => 0.0,
+        };
+        let r = report(flight(1000, |k, a, o| {
+            if a == Algorithm::Roma {
+                o.onset_sent = [onset(k), -onset(k) / 4.0];
+                o.limited = k == 60;
+            }
+            0
+        }));
+        let h = r.whole_flight.seat("roma").unwrap().head;
+        assert_eq!(h.onset_max_mps2.x, 2.0 * bound);
+        assert_eq!(h.onset_max_mps2.y, 0.5 * bound);
+        assert_eq!(h.over_bound_ticks, 1, "{h:?}");
+        assert_eq!(h.limited_ticks, 1);
+        assert_eq!(h.jerk_max_mps3.x, 2.0 * bound / T);
+        // 988 zeros, 10 at half the bound, then the bound and twice it: the
+        // p99 (rank 990) is half the bound, a value that was sent.
+        assert_eq!(h.onset_p99_mps2.x, 0.5 * bound);
+        assert_eq!(h.bound_mps2.x, bound);
+        let c = r.whole_flight.seat("clwf").unwrap().head;
+        assert_eq!((c.over_bound_ticks, c.onset_max_mps2.x), (0, 0.0));
+        assert!(r
+            .findings
+            .iter()
+            .any(|f| f.starts_with("ROMA: HEAD ONSET ABOVE THE BOUND on 1 ticks")));
+        let score = flight_score(&r, "roma").unwrap();
+        assert_eq!((score.head_bound_ticks, score.limited_ticks), (1, 1));
+        assert_eq!(score.segment_scores.len(), 1);
+        assert_eq!(
+            score.perceived_score,
+            r.whole_flight.seat("roma").unwrap().perceived.score
+        );
+        assert!(flight_score(&r, "nope").is_none());
+    }
+
+    #[test]
+    fn findings_name_segments_where_a_seat_feels_worse_than_the_still_seat() {
+        let mut r = report(flight(2000, |k, a, o| {
+            lively(k, o);
+            if a == Algorithm::Roma {
+                // A roll the aircraft does not do.
+                o.sent_pose = EulerPose::new(0.0, 0.0, 0.2 * (k as f64 * T).sin());
+            }
+            0
+        }));
+        let roma = r.segments[0].seat("roma").unwrap().perceived.score;
+        let still = r.segments[0].seat(STILL_SEAT).unwrap().perceived.score;
+        assert!(roma > still, "{roma} vs {still}");
+        assert!(
+            r.findings
+                .iter()
+                .any(|f| f.starts_with("Segment \"only\": ROMA's perceived score")),
+            "{:#?}",
+            r.findings
+        );
+        // Call the worse seat the oracle: the report must say the seat
+        // cannot beat the still seat there.
+        for seg in std::iter::once(&mut r.whole_flight).chain(r.segments.iter_mut()) {
+            for s in &mut seg.seats {
+                if s.seat == "roma" {
+                    s.seat = "mpc-oracle".into();
+                }
+            }
+        }
+        let f = findings::findings(&r);
+        assert!(
+            f.iter()
+                .any(|f| f.contains("this seat cannot beat the still seat in this segment")),
+            "{f:#?}"
+        );
+    }
+
     #[test]
     fn write_produces_json_markdown_and_plots() {
         let dir = tempfile::tempdir().unwrap();
@@ -1101,6 +1290,17 @@ mod tests {
         assert_eq!(still["seat"], "still");
         assert!(still["total_specific_force"]["correlation"]["x"].is_null());
         assert!(still["delay_s"]["x"].is_null());
+        for seg in json["segments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain([&json["whole_flight"]])
+        {
+            for seat in seg["seats"].as_array().unwrap() {
+                assert!(seat["perceived"]["score"].is_f64(), "{seat}");
+                assert!(seat["head"]["over_bound_ticks"].is_u64(), "{seat}");
+            }
+        }
         let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
         assert!(md.contains("## Findings") && md.contains("doublets") && md.contains("still"));
         for name in [
@@ -1112,6 +1312,8 @@ mod tests {
             "pitch.svg",
             "roll_rate.svg",
             "yaw.svg",
+            "perceived_score.svg",
+            "perceived_roll.svg",
         ] {
             let p = dir.path().join("plots").join(name);
             assert!(files.contains(&p), "{name} not written");
