@@ -21,7 +21,7 @@ fn every_seat_of_every_segment_has_a_perceived_score() {
     let out = tempfile::tempdir().unwrap();
     let opts = PipelineOptions {
         fly: FlyOptions::new(script, out.path()),
-        cabinet: cabinet.clone(),
+        cabinet,
         algorithms: vec![Algorithm::Roma, Algorithm::Clwf],
     };
     let result = run(&opts, |_| {}).unwrap();
