@@ -291,10 +291,24 @@ pub struct PipelineResult {
 }
 
 /// Flies the script headless through the whole chain; `progress` gets the
-/// sim time now and then.
+/// sim time now and then. The result holds every tick record.
 pub fn run(
     options: &PipelineOptions,
+    progress: impl FnMut(f64),
+) -> Result<PipelineResult, PipelineError> {
+    let mut ticks = Vec::new();
+    let mut result = run_streaming(options, progress, |r| ticks.push(*r))?;
+    result.ticks = ticks;
+    Ok(result)
+}
+
+/// [`run`], handing each tick record to `on_tick` as it is written instead
+/// of keeping it (the result's `ticks` is empty): memory does not grow with
+/// the flight.
+pub fn run_streaming(
+    options: &PipelineOptions,
     mut progress: impl FnMut(f64),
+    mut on_tick: impl FnMut(&TickRecord),
 ) -> Result<PipelineResult, PipelineError> {
     let (mut fdm, script) = load(&options.fly)?;
     let mut cueing = CueingRun::new(&options.cabinet, &options.algorithms)?;
@@ -317,9 +331,6 @@ pub fn run(
         let p = p.clone();
         move |source| PipelineError::Io { path: p, source }
     };
-    let mut ticks = Vec::with_capacity(
-        (script.end_s / options.cabinet.cueing.period_s) as usize * options.algorithms.len() + 16,
-    );
     let mut samples = 0u64;
     let mut last_t = 0.0;
     let lanes = Lanes::new();
@@ -362,7 +373,7 @@ pub fn run(
             (&free_samples, &free_ticks),
             &mut vehicle,
             &mut ticks_w,
-            &mut ticks,
+            &mut on_tick,
             &mut samples,
             &mut last_t,
             &mut progress,
@@ -387,7 +398,7 @@ pub fn run(
     progress(last_t);
     Ok(PipelineResult {
         script,
-        ticks,
+        ticks: Vec::new(),
         samples,
         sim_time_s: last_t,
         wall_s: started.elapsed().as_secs_f64(),
@@ -533,7 +544,7 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
     free: (&Sender<SampleBatch>, &Sender<TickBatch>),
     vehicle: &mut VehicleCsvWriter<W>,
     ticks_w: &mut TicksCsvWriter<X>,
-    ticks: &mut Vec<TickRecord>,
+    on_tick: &mut impl FnMut(&TickRecord),
     samples: &mut u64,
     last_t: &mut f64,
     progress: &mut impl FnMut(f64),
@@ -564,7 +575,7 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
                         source,
                     })?;
                 }
-                ticks.extend_from_slice(batch.items());
+                batch.items().iter().for_each(&mut *on_tick);
                 batch.clear();
                 let _ = free.1.send(batch);
             }
@@ -573,15 +584,39 @@ fn output_loop<W: std::io::Write, X: std::io::Write>(
     Ok(())
 }
 
-/// Runs the cueing on a recorded trace (what `bridge cue` does): the same
-/// resampling and controllers as a flight, on one thread, writing
-/// `ticks.csv` into `out_dir`. `script` names the segments.
+/// Runs the cueing on a recorded trace: the same resampling and
+/// controllers as a flight, on one thread, writing `ticks.csv` into
+/// `out_dir`. `script` names the segments. The result holds every tick.
 pub fn run_trace(
     samples: &[VehicleSample],
     script: ScriptInfo,
     cabinet: &CabinetConfig,
     algorithms: &[Algorithm],
     out_dir: &std::path::Path,
+) -> Result<PipelineResult, PipelineError> {
+    let mut ticks = Vec::new();
+    let mut result = run_trace_streaming(
+        samples.iter().copied(),
+        script,
+        cabinet,
+        algorithms,
+        out_dir,
+        |r| ticks.push(*r),
+    )?;
+    result.ticks = ticks;
+    Ok(result)
+}
+
+/// [`run_trace`] on samples that come one by one (what `bridge cue` does),
+/// handing each tick record to `on_tick` instead of keeping it (the
+/// result's `ticks` is empty): memory does not grow with the trace.
+pub fn run_trace_streaming(
+    samples: impl IntoIterator<Item = VehicleSample>,
+    script: ScriptInfo,
+    cabinet: &CabinetConfig,
+    algorithms: &[Algorithm],
+    out_dir: &std::path::Path,
+    mut on_tick: impl FnMut(&TickRecord),
 ) -> Result<PipelineResult, PipelineError> {
     let started = Instant::now();
     let mut cueing = CueingRun::new(cabinet, algorithms)?;
@@ -596,16 +631,18 @@ pub fn run_trace(
     };
     let file = create_output(&ticks_csv).map_err(io)?;
     let mut w = TicksCsvWriter::new(BufWriter::with_capacity(1 << 16, file)).map_err(io)?;
-    let mut ticks = Vec::new();
     let mut err = None;
+    let (mut n, mut last_t) = (0u64, 0.0);
     for s in samples {
-        cueing.push(s, |r| {
+        n += 1;
+        last_t = s.t_s;
+        cueing.push(&s, |r| {
             if err.is_none() {
                 if let Err(e) = w.write(&r) {
                     err = Some(e);
                 }
             }
-            ticks.push(r);
+            on_tick(&r);
         });
     }
     if let Some(e) = err {
@@ -614,9 +651,9 @@ pub fn run_trace(
     w.finish().map_err(io)?;
     Ok(PipelineResult {
         script,
-        ticks,
-        samples: samples.len() as u64,
-        sim_time_s: samples.last().map_or(0.0, |s| s.t_s),
+        ticks: Vec::new(),
+        samples: n,
+        sim_time_s: last_t,
         wall_s: started.elapsed().as_secs_f64(),
         vehicle_csv: PathBuf::new(),
         ticks_csv,

@@ -140,64 +140,105 @@ pub const REQUIRED_COLUMNS: [&str; 7] = [
 ];
 
 /// Reads a vehicle trace (the `vehicle.csv` format; only
-/// [`REQUIRED_COLUMNS`] are required, the others default to 0).
+/// [`REQUIRED_COLUMNS`] are required, the others default to 0) into memory;
+/// [`VehicleCsvReader`] reads it row by row.
 ///
 /// Time must increase strictly from row to row and every number must be
 /// finite: a NaN, a time going backwards or a missing value is an error that
 /// names the line.
 pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
-    let file = std::fs::File::open(path).map_err(|source| TraceError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut lines = io::BufReader::new(file).lines();
-    let header = match lines.next() {
-        Some(h) => h.map_err(|source| TraceError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?,
-        None => {
-            return Err(TraceError::Empty {
-                path: path.to_path_buf(),
-            })
-        }
-    };
-    let names: Vec<&str> = header.trim().split(',').map(str::trim).collect();
-    let col = |n: &str| names.iter().position(|c| *c == n);
-    let mut req = [0usize; 7];
-    for (slot, name) in req.iter_mut().zip(REQUIRED_COLUMNS) {
-        *slot = col(name).ok_or_else(|| TraceError::MissingColumn {
-            path: path.to_path_buf(),
-            column: name,
-            required: REQUIRED_COLUMNS.join(", "),
-        })?;
+    VehicleCsvReader::open(path)?.collect()
+}
+
+/// Optional columns, in the order [`VehicleCsvReader`] reads them.
+const OPTIONAL_COLUMNS: [&str; 10] = [
+    "pdot_radps2",
+    "qdot_radps2",
+    "rdot_radps2",
+    "phi_rad",
+    "theta_rad",
+    "psi_rad",
+    "vc_mps",
+    "h_agl_m",
+    "wow",
+    "segment",
+];
+
+/// A vehicle trace read row by row (memory independent of its length): an
+/// iterator of samples, or of the first error, which names the line (the
+/// same checks as [`read_vehicle_csv`]); a trace without rows yields
+/// [`TraceError::Empty`].
+pub struct VehicleCsvReader {
+    path: PathBuf,
+    lines: io::Lines<io::BufReader<std::fs::File>>,
+    names: Vec<String>,
+    req: [usize; 7],
+    opt: [Option<usize>; 10],
+    line_no: usize,
+    last_t: f64,
+    rows: u64,
+    done: bool,
+}
+
+impl std::fmt::Debug for VehicleCsvReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VehicleCsvReader")
+            .field("path", &self.path)
+            .field("line_no", &self.line_no)
+            .finish_non_exhaustive()
     }
-    let opt = [
-        "pdot_radps2",
-        "qdot_radps2",
-        "rdot_radps2",
-        "phi_rad",
-        "theta_rad",
-        "psi_rad",
-        "vc_mps",
-        "h_agl_m",
-        "wow",
-        "segment",
-    ]
-    .map(col);
-    let mut out = Vec::new();
-    let mut last_t = f64::NEG_INFINITY;
-    for (i, line) in lines.enumerate() {
-        let line_no = i + 2;
-        let line = line.map_err(|source| TraceError::Io {
+}
+
+impl VehicleCsvReader {
+    /// Opens `path` and reads its header.
+    pub fn open(path: &Path) -> Result<Self, TraceError> {
+        let io_err = |source| TraceError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
-        if line.trim().is_empty() {
-            continue;
+        };
+        let file = std::fs::File::open(path).map_err(io_err)?;
+        let mut lines = io::BufReader::new(file).lines();
+        let header = match lines.next() {
+            Some(h) => h.map_err(io_err)?,
+            None => {
+                return Err(TraceError::Empty {
+                    path: path.to_path_buf(),
+                })
+            }
+        };
+        let names: Vec<String> = header
+            .trim()
+            .split(',')
+            .map(|c| c.trim().to_string())
+            .collect();
+        let col = |n: &str| names.iter().position(|c| c == n);
+        let mut req = [0usize; 7];
+        for (slot, name) in req.iter_mut().zip(REQUIRED_COLUMNS) {
+            *slot = col(name).ok_or_else(|| TraceError::MissingColumn {
+                path: path.to_path_buf(),
+                column: name,
+                required: REQUIRED_COLUMNS.join(", "),
+            })?;
         }
-        let bad = |message: String| TraceError::BadRow {
+        let opt = OPTIONAL_COLUMNS.map(col);
+        Ok(Self {
             path: path.to_path_buf(),
+            lines,
+            names,
+            req,
+            opt,
+            line_no: 1,
+            last_t: f64::NEG_INFINITY,
+            rows: 0,
+            done: false,
+        })
+    }
+
+    /// One data line (`line_no` 1-based) to a sample.
+    fn parse(&mut self, line: &str) -> Result<VehicleSample, TraceError> {
+        let (path, line_no, names) = (&self.path, self.line_no, &self.names);
+        let bad = |message: String| TraceError::BadRow {
+            path: path.clone(),
             line: line_no,
             message,
         };
@@ -224,15 +265,17 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
             }
             Ok(v)
         };
+        let opt = self.opt;
         let get = |k: usize| opt[k].map(num).transpose().map(|v| v.unwrap_or(0.0));
+        let req = self.req;
         let t = num(req[0])?;
-        if t <= last_t {
+        if t <= self.last_t {
             return Err(bad(format!(
-                "time goes backwards or repeats: {t} s after {last_t} s"
+                "time goes backwards or repeats: {t} s after {} s",
+                self.last_t
             )));
         }
-        last_t = t;
-        out.push(VehicleSample {
+        let sample = VehicleSample {
             t_s: t,
             specific_force_body: [num(req[1])?, num(req[2])?, num(req[3])?],
             body_rates: [num(req[4])?, num(req[5])?, num(req[6])?],
@@ -250,14 +293,51 @@ pub fn read_vehicle_csv(path: &Path) -> Result<Vec<VehicleSample>, TraceError> {
                 }
                 s as u32
             },
-        });
+        };
+        self.last_t = t;
+        Ok(sample)
     }
-    if out.is_empty() {
-        return Err(TraceError::Empty {
-            path: path.to_path_buf(),
-        });
+}
+
+impl Iterator for VehicleCsvReader {
+    type Item = Result<VehicleSample, TraceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        loop {
+            let line = match self.lines.next() {
+                Some(Ok(l)) => l,
+                Some(Err(source)) => {
+                    self.done = true;
+                    return Some(Err(TraceError::Io {
+                        path: self.path.clone(),
+                        source,
+                    }));
+                }
+                None => {
+                    self.done = true;
+                    return (self.rows == 0).then(|| {
+                        Err(TraceError::Empty {
+                            path: self.path.clone(),
+                        })
+                    });
+                }
+            };
+            self.line_no += 1;
+            if line.trim().is_empty() {
+                continue;
+            }
+            let r = self.parse(&line);
+            if r.is_err() {
+                self.done = true;
+            } else {
+                self.rows += 1;
+            }
+            return Some(r);
+        }
     }
-    Ok(out)
 }
 
 #[cfg(test)]

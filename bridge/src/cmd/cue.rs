@@ -2,9 +2,9 @@
 
 use super::common::{cabinet, profile_dir, with_profile, CueingArgs};
 use anyhow::Context;
-use bridge::pipeline::run_trace;
+use bridge::pipeline::run_trace_streaming;
 use bridge::script::ScriptInfo;
-use bridge::trace::read_vehicle_csv;
+use bridge::trace::VehicleCsvReader;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -38,29 +38,27 @@ pub struct CueArgs {
 
 /// Runs `bridge cue`.
 pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
-    let samples = read_vehicle_csv(&args.input)?;
+    // The trace is read row by row and the report built tick by tick, so
+    // memory does not grow with the trace; the first row is read here.
+    let mut reader = VehicleCsvReader::open(&args.input)?;
+    let first = match reader.next() {
+        Some(r) => r?,
+        None => unreachable!("a trace reader yields a row or an error first"),
+    };
     let mut info = match &args.script {
         Some(s) => ScriptInfo::read(s)?,
         None => ScriptInfo {
             name: args.input.display().to_string(),
             aircraft: String::new(),
             initialize: String::new(),
-            start_s: samples[0].t_s,
-            end_s: samples.last().map_or(0.0, |s| s.t_s),
+            start_s: first.t_s,
+            end_s: first.t_s,
             dt_s: None,
             events: Vec::new(),
-            segments: Vec::new(),
+            // Segments without a name are called "segment N" by the report.
+            segments: vec!["(start)".into()],
         },
     };
-    let max_seg = samples.iter().map(|s| s.segment).max().unwrap_or(0) as usize;
-    while info.segments.len() <= max_seg {
-        let k = info.segments.len();
-        info.segments.push(if k == 0 {
-            "(start)".into()
-        } else {
-            format!("segment {k}")
-        });
-    }
     let base = cabinet(args.cue.config.as_deref())?;
     let aircraft = args
         .aircraft
@@ -75,22 +73,35 @@ pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
     if !aircraft.is_empty() {
         info.aircraft = aircraft;
     }
-    let result = run_trace(
-        &samples,
-        info,
-        &cab,
-        &args.cue.cueing.algorithms(),
-        &args.out,
-    )
+    let mut bad_row = None;
+    let samples = std::iter::once(first).chain(std::iter::from_fn(|| match reader.next() {
+        Some(Ok(s)) => Some(s),
+        Some(Err(e)) => {
+            bad_row = Some(e);
+            None
+        }
+        None => None,
+    }));
+    let mut builder = bridge::report::ReportBuilder::new(&cab);
+    let algorithms = args.cue.cueing.algorithms();
+    let result = run_trace_streaming(samples, info, &cab, &algorithms, &args.out, |r| {
+        builder.push(r)
+    })
     .with_context(|| format!("cueing {}", args.input.display()))?;
+    if let Some(e) = bad_row {
+        return Err(e.into());
+    }
+    let mut script = result.script.clone();
+    script.end_s = result.sim_time_s;
+    let report = builder.finish(&script);
     println!(
         "cued {}: {} samples, {} control ticks at {} ms",
         args.input.display(),
         result.samples,
-        result.ticks.len() / args.cue.cueing.algorithms().len(),
+        report.whole_flight.ticks,
         cab.cueing.period_s * 1e3
     );
-    super::report::finish(&result, &cab, &args.out)?;
+    super::report::finish(&report, &args.out)?;
     println!("wrote {}", result.ticks_csv.display());
     Ok(())
 }

@@ -4,7 +4,7 @@
 use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingArgs};
 use anyhow::Context;
 use bridge::flight::FlyOptions;
-use bridge::pipeline::{run, PipelineOptions};
+use bridge::pipeline::{run_streaming, PipelineOptions};
 use bridge::script::ScriptInfo;
 use clap::Args;
 use std::path::PathBuf;
@@ -63,8 +63,11 @@ pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
         algorithms: args.cue.cueing.algorithms(),
     };
     let bar = progress_bar(args.quiet, info.end_s);
-    let result = run(&opts, |t| advance(&bar, t))
+    // The report is built tick by tick: no record of the flight is kept.
+    let mut builder = bridge::report::ReportBuilder::new(&cab);
+    let result = run_streaming(&opts, |t| advance(&bar, t), |r| builder.push(r))
         .with_context(|| format!("flying {}", args.script.display()))?;
+    let report = builder.finish(&result.script);
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -77,13 +80,13 @@ pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
         result.sim_time_s,
         result.wall_s,
         result.sim_time_s / result.wall_s.max(1e-9),
-        result.ticks.len() / opts.algorithms.len().max(1),
+        report.whole_flight.ticks,
         cab.cueing.period_s * 1e3,
     );
     if let Some(p) = profile {
         println!("motion profile: {}", p.display());
     }
-    super::report::finish(&result, &cab, &args.out)?;
+    super::report::finish(&report, &args.out)?;
     println!(
         "wrote {} and {}",
         result.vehicle_csv.display(),

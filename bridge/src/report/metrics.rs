@@ -215,7 +215,6 @@ impl SeatAcc {
 #[derive(Debug, Clone)]
 pub(crate) struct SegmentAcc {
     segment: Option<u32>,
-    name: String,
     t_start: f64,
     t_end: f64,
     ticks: usize,
@@ -228,10 +227,9 @@ pub(crate) struct SegmentAcc {
 }
 
 impl SegmentAcc {
-    pub(crate) fn new(segment: Option<u32>, name: String) -> Self {
+    pub(crate) fn new(segment: Option<u32>) -> Self {
         Self {
             segment,
-            name,
             t_start: f64::NAN,
             t_end: f64::NAN,
             ticks: 0,
@@ -276,14 +274,15 @@ impl SegmentAcc {
         }
     }
 
-    pub(crate) fn finish(&self) -> SegmentReport {
+    /// The segment's report, under `name`.
+    pub(crate) fn finish(&self, name: String) -> SegmentReport {
         let demand_rms_mps2 = Xy {
             x: self.demand[0].value(),
             y: self.demand[1].value(),
         };
         SegmentReport {
             segment: self.segment,
-            name: self.name.clone(),
+            name,
             t_start_s: self.t_start,
             t_end_s: self.t_end,
             ticks: self.ticks,

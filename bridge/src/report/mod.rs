@@ -395,7 +395,6 @@ struct AlgorithmState {
 /// number of algorithms and segments, not the flight's length.
 #[derive(Debug, Clone)]
 pub struct ReportBuilder {
-    script: ScriptInfo,
     g: Geometry,
     perception: PerceptionParams,
     algorithms: Vec<AlgorithmState>,
@@ -425,26 +424,21 @@ fn vestibular(p: &PerceptionParams, period: f64) -> Vestibular {
 }
 
 impl ReportBuilder {
-    /// A builder for a flight of `script` on `cabinet`, with the default
-    /// perception models.
-    pub fn new(script: &ScriptInfo, cabinet: &CabinetConfig) -> Self {
-        Self::with_perception(script, cabinet, PerceptionParams::default())
+    /// A builder for a flight on `cabinet`, with the default perception
+    /// models.
+    pub fn new(cabinet: &CabinetConfig) -> Self {
+        Self::with_perception(cabinet, PerceptionParams::default())
     }
 
     /// A builder with the perception models `perception`.
-    pub fn with_perception(
-        script: &ScriptInfo,
-        cabinet: &CabinetConfig,
-        perception: PerceptionParams,
-    ) -> Self {
+    pub fn with_perception(cabinet: &CabinetConfig, perception: PerceptionParams) -> Self {
         let g = Geometry::new(cabinet);
         Self {
-            script: script.clone(),
             g,
             perception,
             algorithms: Vec::new(),
             still: vestibular(&perception, g.period),
-            whole: SegmentAcc::new(None, "whole flight".into()),
+            whole: SegmentAcc::new(None),
             segments: BTreeMap::new(),
             order: Vec::new(),
             plots: plots::PlotCollector::new(),
@@ -491,10 +485,9 @@ impl ReportBuilder {
             Some(s) => s,
             None => {
                 self.order.push(r.segment);
-                let name = segment_name(&self.script, r.segment);
                 self.segments
                     .entry(r.segment)
-                    .or_insert_with(|| SegmentAcc::new(Some(r.segment), name))
+                    .or_insert_with(|| SegmentAcc::new(Some(r.segment)))
             }
         };
         if first {
@@ -516,14 +509,14 @@ impl ReportBuilder {
         }
     }
 
-    /// The report.
-    pub fn finish(self) -> Report {
-        let whole_flight = self.whole.finish();
+    /// The report of the flight of `script` (which names the segments).
+    pub fn finish(self, script: &ScriptInfo) -> Report {
+        let whole_flight = self.whole.finish("whole flight".into());
         let segments: Vec<SegmentReport> = self
             .order
             .iter()
-            .filter_map(|k| self.segments.get(k))
-            .map(SegmentAcc::finish)
+            .filter_map(|k| Some((*k, self.segments.get(k)?)))
+            .map(|(k, s)| s.finish(segment_name(script, k)))
             .collect();
         let compute = self
             .algorithms
@@ -543,8 +536,8 @@ impl ReportBuilder {
             .sum();
         let g = self.g;
         let mut report = Report {
-            script: self.script.name.clone(),
-            aircraft: self.script.aircraft.clone(),
+            script: script.name.clone(),
+            aircraft: script.aircraft.clone(),
             period_s: g.period,
             head_height_pitch_m: g.l_pitch,
             head_height_roll_m: g.l_roll,
@@ -576,11 +569,11 @@ impl ReportBuilder {
 
 /// Computes the report of a flight (pure: no I/O).
 pub fn build(result: &PipelineResult, cabinet: &CabinetConfig) -> Report {
-    let mut b = ReportBuilder::new(&result.script, cabinet);
+    let mut b = ReportBuilder::new(cabinet);
     for r in &result.ticks {
         b.push(r);
     }
-    b.finish()
+    b.finish(&result.script)
 }
 
 /// What the tuner scores of one seat's flight, from the report's own
