@@ -50,6 +50,8 @@ fn write_trace(path: &Path, hours: f64) -> std::io::Result<u64> {
 }
 
 /// Runs `bridge cue` on `trace`; returns its peak RSS (bytes) and wall time (s).
+// The child is reaped by `wait4`, which also gives its resource usage.
+#[allow(clippy::zombie_processes)]
 fn peak_rss_of_cue(trace: &Path, out: &Path) -> (u64, f64) {
     let started = std::time::Instant::now();
     let child = Command::new(env!("CARGO_BIN_EXE_bridge"))
