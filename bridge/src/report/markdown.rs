@@ -22,13 +22,20 @@ pub fn summary_table(report: &Report) -> String {
     let w = &report.whole_flight;
     let _ = writeln!(
         s,
-        "{:<6} {:>17} {:>17} {:>15} {:>5} {:>18}",
-        "seat", "onset err x/y", "vs unscaled x/y", "corr f x/y", "viol", "compute med/p99"
+        "{:<10} {:>17} {:>17} {:>15} {:>9} {:>5} {:>8} {:>18}",
+        "seat",
+        "onset err x/y",
+        "vs unscaled x/y",
+        "corr f x/y",
+        "perceived",
+        "viol",
+        "head>bnd",
+        "compute med/p99"
     );
     let _ = writeln!(
         s,
-        "{:<6} {:>17} {:>17} {:>15} {:>5} {:>18}",
-        "", "(m/s²)", "(m/s²)", "", "ticks", "(µs)"
+        "{:<10} {:>17} {:>17} {:>15} {:>9} {:>5} {:>8} {:>18}",
+        "", "(m/s²)", "(m/s²)", "", "score", "ticks", "ticks", "(µs)"
     );
     for m in &w.seats {
         let c = report.compute.iter().find(|c| c.algorithm == m.seat);
@@ -47,12 +54,14 @@ pub fn summary_table(report: &Report) -> String {
         let k = &m.total_specific_force.correlation;
         let _ = writeln!(
             s,
-            "{:<6} {:>17} {:>17} {:>15} {:>5} {:>18}",
+            "{:<10} {:>17} {:>17} {:>15} {:>9} {:>5} {:>8} {:>18}",
             m.seat,
             format!("{} / {}", num(e.x, 3), num(e.y, 3)),
             format!("{} / {}", num(u.x, 3), num(u.y, 3)),
             format!("{} / {}", opt(k.x, 2), opt(k.y, 2)),
+            num(m.perceived.score, 3),
             m.violations.ticks,
+            m.head.over_bound_ticks,
             compute
         );
     }
