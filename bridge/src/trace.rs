@@ -402,4 +402,23 @@ mod tests {
         let e = read_vehicle_csv(&p).unwrap_err().to_string();
         assert!(e.contains("r_radps"), "{e}");
     }
+
+    #[test]
+    fn the_reader_streams_rows_and_stops_at_the_first_bad_one() {
+        let (_d, p) = write_tmp(
+            "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps\n\
+             0,0,0,-9.8,0,0,0\n\
+             0.1,1,0,-9.8,0,0,0\n\
+             0.05,1,0,-9.8,0,0,0\n\
+             0.2,1,0,-9.8,0,0,0\n",
+        );
+        let rows: Vec<_> = VehicleCsvReader::open(&p).unwrap().collect();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[1].as_ref().unwrap().specific_force_body[0], 1.0);
+        let e = rows[2].as_ref().unwrap_err().to_string();
+        assert!(e.contains("line 4") && e.contains("backwards"), "{e}");
+        let (_d, p) = write_tmp("t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps\n");
+        let rows: Vec<_> = VehicleCsvReader::open(&p).unwrap().collect();
+        assert!(matches!(rows.as_slice(), [Err(TraceError::Empty { .. })]));
+    }
 }
