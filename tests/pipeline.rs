@@ -98,22 +98,39 @@ fn nothing_sent_is_out_of_bounds_in_any_flight() {
                     }
                 }
             }
-            // Where pitch and roll brake against each other at a curved edge
-            // of the workspace (one slider at its stop), the cueing can ask
-            // for a pose just outside it; the controller then commands the
-            // nearest reachable pose (and the limits above still held). That
-            // must stay rare: the worst flight seen, CLWF in the take-off
-            // with the tuned 0.36 rad/s² acceleration bound, has 0.8 %.
-            let failed = r
-                .ticks
-                .iter()
-                .filter(|x| x.algorithm == alg && x.out.ik_failed)
-                .count();
-            assert!(
-                failed * 50 < cmds.len(),
-                "{script} {alg:?}: {failed} of {} ticks asked for unreachable poses",
-                cmds.len()
-            );
+            // The head-acceleration bound holds for what was sent, on every
+            // tick (docs/design.md §9), and the last stage never had to hand
+            // a tick to the motors alone.
+            let l = &cab.cueing;
+            let bound = [
+                l.head_height_pitch_m * l.limits.pitch_roll_accel_rad_s2,
+                l.head_height_roll_m * l.limits.pitch_roll_accel_rad_s2,
+            ];
+            let mine = || r.ticks.iter().filter(move |x| x.algorithm == alg);
+            for x in mine() {
+                for (ax, b) in bound.iter().enumerate() {
+                    assert!(
+                        x.out.onset_sent[ax].abs() <= b * (1.0 + 1e-9),
+                        "{script} {alg:?} tick {}: head onset {} above {b}",
+                        x.out.k,
+                        x.out.onset_sent[ax]
+                    );
+                }
+                assert_ne!(x.out.fallback, cueing::pose_limiter::Fallback::Motors);
+            }
+            // In the c172x flights ROMA plans inside the limits, so the last
+            // stage never changes its pose; CLWF's take-off and the f16's loop
+            // graze a corner of the workspace and are slowed there on a few
+            // ticks (44 of 9000 and 18 of 10000 when this was written).
+            let limited = mine().filter(|x| x.out.limited).count();
+            if script.starts_with("c172x") && alg == Algorithm::Roma {
+                assert_eq!(limited, 0, "{script} {alg:?}: the last stage acted");
+            } else {
+                assert!(
+                    limited * 100 < cmds.len(),
+                    "{script} {alg:?}: {limited} limited ticks"
+                );
+            }
         }
     }
 }

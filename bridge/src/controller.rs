@@ -1,6 +1,15 @@
-//! The per-tick controller: cueing → inverse kinematics →
-//! stroke/speed/acceleration limiter → motor units, and the forward
-//! kinematics of what was sent.
+//! The per-tick controller: cueing → the pose limiter (inverse kinematics,
+//! motor limits and the head-acceleration bound, docs/design.md §9) → motor
+//! units.
+//!
+//! The cueing plans on the **planning seat**: the soft stroke narrowed by
+//! [`PLAN_MARGIN_M`] on each slider, so that a pose the cueing recovers from
+//! just outside its own bounds (the bounds of one axis move with the others)
+//! is still inside the motors' stroke and the last stage need not act. The
+//! [`PoseLimiter`] then checks every pose against the soft stroke, the motors'
+//! speed and acceleration limits and the cockpit's rate and acceleration
+//! bounds, and when it must change the pose it slows the whole pose along its
+//! path; the cueing then re-plans from what was sent ([`Cueing::follow`]).
 //!
 //! Pure and preallocated: no I/O, no locks, no allocation in
 //! [`Controller::tick`]. The runtime (headless pipeline or cabinet) owns the
@@ -8,9 +17,19 @@
 
 use crate::config::{CabinetConfig, ConfigError};
 use cueing::frames::{EulerPose, MotionInput};
-use cueing::kinematics::{BaseAngles, MotorCommand, X360};
-use cueing::limiter::AxisLimiter;
+use cueing::kinematics::{Geometry, MotorCommand, X360};
+use cueing::pose_limiter::{Fallback, PoseBounds, PoseLimiter};
 use cueing::{Algorithm, Cueing, CueingOutput};
+
+/// How much farther inside the soft stroke than the motors the cueing plans,
+/// per slider end, m (1 mm of the 89.5 mm Table 1 stroke).
+///
+/// The cueing decides yaw, then pitch, then roll, each within an interval
+/// that depends on the others; when a bound moves toward a pose faster than
+/// the braking allows, the pose recovers from just outside it (a few tenths
+/// of a millimetre of slider travel on the scripted flights). This margin
+/// keeps such poses inside the stroke the motors may use.
+pub const PLAN_MARGIN_M: f64 = 0.001;
 
 /// What one control tick produced.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -23,23 +42,20 @@ pub struct TickOut {
     pub input: MotionInput,
     /// The cueing's output and diagnostics.
     pub cue: CueingOutput,
-    /// Motor coordinates of the cueing's pose before the limiter (when the
-    /// pose had no inverse: of the reachable pose nearest it on the way from
-    /// the last reachable one).
-    pub cmd_target: MotorCommand,
-    /// Motor coordinates sent, after the limiter (m, m, rad).
+    /// Motor coordinates sent (m, m, rad).
     pub cmd: MotorCommand,
     /// The sent command in motor counts `[slider 1, slider 2, turntable]`.
     pub counts: [i64; 3],
-    /// Cockpit pose the sent command produces (forward kinematics), rad.
+    /// Cockpit pose the sent command produces, rad.
     pub sent_pose: EulerPose,
     /// Onset specific force the sent motion delivers at the head, x and y,
     /// m/s² (`ℓ·β̈` and `−ℓ·γ̈` of the sent pose).
     pub onset_sent: [f64; 2],
-    /// The limiter changed at least one axis's target this tick.
+    /// The last stage changed the cueing's pose this tick.
     pub limited: bool,
-    /// The cueing's pose had no inverse kinematics (the command went to the
-    /// nearest reachable pose instead).
+    /// Which path the last stage took.
+    pub fallback: Fallback,
+    /// The cueing's pose had no inverse kinematics on the soft stroke.
     pub ik_failed: bool,
 }
 
@@ -47,15 +63,29 @@ pub struct TickOut {
 #[derive(Debug, Clone)]
 pub struct Controller {
     cueing: Cueing,
-    seat: X360,
-    limiters: [AxisLimiter; 3],
+    plan_seat: X360,
+    limiter: PoseLimiter,
     config: CabinetConfig,
     period: f64,
     k: u64,
-    last_target: MotorCommand,
-    last_reachable: EulerPose,
-    seed: BaseAngles,
-    sent_prev: [EulerPose; 2],
+}
+
+/// The seat the cueing plans on: the soft seat with each slider end moved in
+/// by [`PLAN_MARGIN_M`].
+fn planning_seat(config: &CabinetConfig, soft: &X360) -> Result<X360, ConfigError> {
+    let mut params = *soft.geometry().params();
+    params.p_min += PLAN_MARGIN_M;
+    params.p_max -= PLAN_MARGIN_M;
+    let g = Geometry::new(params).map_err(|e| ConfigError::Invalid {
+        field: "limits.slider_soft_margin_m".into(),
+        value: config.limits.slider_soft_margin_m,
+        limit: format!("the planning stroke ({PLAN_MARGIN_M} m inside the soft stroke) must still reach home: {e}"),
+    })?;
+    X360::new(g, soft.slider_speed()).map_err(|e| ConfigError::Invalid {
+        field: "limits.slider_speed_mps".into(),
+        value: config.limits.slider_speed_mps,
+        limit: e.to_string(),
+    })
 }
 
 impl Controller {
@@ -69,32 +99,36 @@ impl Controller {
             value: f64::NAN,
             limit: e.to_string(),
         })?;
-        let seat = config.soft_seat()?;
-        let home = config.home_command()?;
+        let soft = config.soft_seat()?;
+        let plan_seat = planning_seat(config, &soft)?;
         let period = params.period_s;
-        let lims = config.axis_limits();
-        let start = [home.p1, home.p2, home.turntable];
-        let mut limiters = [AxisLimiter::new(lims[0], period, start[0]).map_err(limit_err)?; 3];
-        for i in 1..3 {
-            limiters[i] = AxisLimiter::new(lims[i], period, start[i]).map_err(limit_err)?;
-        }
+        let l = &params.limits;
+        let bounds = PoseBounds {
+            rate_rad_s: [
+                l.yaw_rate_rad_s,
+                l.pitch_roll_rate_rad_s,
+                l.pitch_roll_rate_rad_s,
+            ],
+            accel_rad_s2: [
+                l.yaw_accel_rad_s2,
+                l.pitch_roll_accel_rad_s2,
+                l.pitch_roll_accel_rad_s2,
+            ],
+        };
+        let limiter = PoseLimiter::new(soft, config.axis_limits(), bounds, period, EulerPose::HOME)
+            .map_err(|e| ConfigError::Invalid {
+                field: "limits".into(),
+                value: f64::NAN,
+                limit: e.to_string(),
+            })?;
         Ok(Self {
             cueing,
-            seat,
-            limiters,
+            plan_seat,
+            limiter,
             config: *config,
             period,
             k: 0,
-            last_target: home,
-            last_reachable: EulerPose::HOME,
-            seed: BaseAngles::default(),
-            sent_prev: [EulerPose::HOME; 2],
         })
-    }
-
-    /// The control period `T`, s.
-    pub fn period(&self) -> f64 {
-        self.period
     }
 
     /// The algorithm this controller runs.
@@ -102,132 +136,54 @@ impl Controller {
         self.cueing.params().algorithm
     }
 
-    /// The seat the cueing plans in (soft stops).
-    pub fn seat(&self) -> &X360 {
-        &self.seat
-    }
-
     /// The configuration in force.
     pub fn config(&self) -> &CabinetConfig {
         &self.config
     }
 
-    /// The command for the reachable pose nearest `pose` on the straight
-    /// line from the last reachable pose (bisection, 12 halvings: about
-    /// 0.02 % of the step); the last command if `pose` is not finite.
-    fn nearest_reachable(&mut self, pose: &EulerPose) -> MotorCommand {
-        if !pose.is_finite() {
-            return self.last_target;
-        }
-        let from = self.last_reachable;
-        let at = |s: f64| {
-            EulerPose::new(
-                from.yaw + s * (pose.yaw - from.yaw),
-                from.pitch + s * (pose.pitch - from.pitch),
-                from.roll + s * (pose.roll - from.roll),
-            )
-        };
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut best = (self.last_target, from);
-        for _ in 0..12 {
-            let mid = 0.5 * (lo + hi);
-            let p = at(mid);
-            match self.seat.inverse(&p) {
-                Ok(m) => {
-                    lo = mid;
-                    best = (m, p);
-                }
-                Err(_) => hi = mid,
-            }
-        }
-        self.last_reachable = best.1;
-        best.0
-    }
-
     /// Runs one control tick at time `t_s` on a platform-frame reference.
     pub fn tick(&mut self, t_s: f64, input: &MotionInput) -> TickOut {
-        let cue = self.cueing.step(input, &self.seat);
-        // The cueing's pose with the sines and cosines its step computed.
-        let (target, ik_failed) = match self.seat.inverse_at(&self.cueing.pose_angles()) {
-            Ok(m) => {
-                self.last_reachable = cue.pose;
-                (m, false)
-            }
-            Err(_) => (self.nearest_reachable(&cue.pose), true),
-        };
-        self.last_target = target;
-        let p1 = self.limiters[0].step(target.p1);
-        let p2 = self.limiters[1].step(target.p2);
-        let tt = self.limiters[2].step(target.turntable);
-        let limited = self.limiters.iter().any(|l| l.limited());
-        let cmd = MotorCommand {
-            p1,
-            p2,
-            turntable: tt,
-        };
-        // What was sent is the cueing's pose itself unless the limiter or a
-        // failed inverse changed it; only then solve the forward kinematics.
-        let sent_pose = if !limited && !ik_failed {
-            cue.pose
-        } else {
-            // Seed Newton from the last pose sent.
-            if let Ok((base, _)) = X360::split(&self.sent_prev[0]) {
-                self.seed = base;
-            }
-            match self.seat.x2().forward([p1, p2], self.seed) {
-                Ok(base) => {
-                    self.seed = base;
-                    X360::compose(base, tt)
-                }
-                // The limiter keeps the sliders in the stroke, so this does
-                // not happen; keep the last pose rather than invent one.
-                Err(_) => self.sent_prev[0],
-            }
-        };
-
+        let cue = self.cueing.step(input, &self.plan_seat);
+        let (before, before_prev) = (self.limiter.pose(), self.limiter.previous_pose());
+        let step = self.limiter.step(&cue.pose);
+        if step.acted {
+            self.cueing.follow(&step.pose, &before);
+        }
+        let sent_pose = step.pose;
         let t2 = self.period * self.period;
-        let [p0, pm1] = self.sent_prev;
         let onset_sent = if self.k >= 1 {
             [
                 self.config.cueing.head_height_pitch_m
-                    * (sent_pose.pitch - 2.0 * p0.pitch + pm1.pitch)
+                    * (sent_pose.pitch - 2.0 * before.pitch + before_prev.pitch)
                     / t2,
                 -self.config.cueing.head_height_roll_m
-                    * (sent_pose.roll - 2.0 * p0.roll + pm1.roll)
+                    * (sent_pose.roll - 2.0 * before.roll + before_prev.roll)
                     / t2,
             ]
         } else {
             [0.0; 2]
         };
-        self.sent_prev = [sent_pose, p0];
         let axes = &self.config.axes;
+        let cmd = step.cmd;
         let out = TickOut {
             k: self.k,
             t_s,
             input: *input,
             cue,
-            cmd_target: target,
             cmd,
             counts: [
-                axes.slider_counts(p1),
-                axes.slider_counts(p2),
-                axes.turntable_counts(tt),
+                axes.slider_counts(cmd.p1),
+                axes.slider_counts(cmd.p2),
+                axes.turntable_counts(cmd.turntable),
             ],
             sent_pose,
             onset_sent,
-            limited,
-            ik_failed,
+            limited: step.acted,
+            fallback: step.fallback,
+            ik_failed: step.target_unreachable,
         };
         self.k += 1;
         out
-    }
-}
-
-fn limit_err(e: cueing::limiter::LimitError) -> ConfigError {
-    ConfigError::Invalid {
-        field: "limits".into(),
-        value: f64::NAN,
-        limit: e.to_string(),
     }
 }
 

@@ -218,6 +218,17 @@ impl Cueing {
         self.prev_target = [0.0; 3];
     }
 
+    /// Re-plans from what was actually sent: sets `θ_k` and `θ_(k−1)` (rad)
+    /// to the last two poses the motors made, keeping the filters' state.
+    /// The controller calls it when its last stage changed the pose, so the
+    /// next step's rate, acceleration and braking windows are those of the
+    /// seat itself (docs/design.md §9).
+    pub fn follow(&mut self, sent: &EulerPose, sent_prev: &EulerPose) {
+        self.cur = [sent.yaw, sent.pitch, sent.roll];
+        self.prev = [sent_prev.yaw, sent_prev.pitch, sent_prev.roll];
+        self.cur_sin_cos = [None; 3];
+    }
+
     /// One control tick: `input` in the platform frame (specific force at the
     /// head, m/s², and body angular velocity, rad/s), `ws` the workspace for
     /// the next pose.
