@@ -1,7 +1,13 @@
-//! The motion-seat bridge: a safe JSBSim wrapper, the pipeline from flight
-//! dynamics to motor commands, and the reports.
+//! The motion-seat bridge: a safe JSBSim wrapper ([`fdm`]), the per-tick
+//! controller (cueing, kinematics, limiter: [`controller`]), the one control
+//! loop through the safety supervisor to the servo link ([`control_loop`],
+//! [`servo`]), the headless pipeline behind `bridge fly` and `bridge cue`
+//! ([`pipeline`]), the real-time runtime behind `bridge run` ([`runtime`]),
+//! and the reports, plots and tuning. The wire protocol itself is the
+//! `no_std` crate `xmotion-protocol` (re-exported as [`servo::protocol`]).
 
 pub mod config;
+pub mod control_loop;
 pub mod controller;
 pub mod fdm;
 pub mod flight;

@@ -1,7 +1,11 @@
 //! `bridge`: the command-line front end of the motion-seat bridge.
 //!
-//! Subcommands fly JSBSim scenarios headless, design the platform and (later)
-//! drive the cabinet. Only this binary uses `anyhow`; the library returns
+//! Subcommands fly JSBSim scripts headless through the whole chain (`fly`,
+//! and `cue` on a recorded trace), check configurations (`config`), tune
+//! motion profiles (`tune`), design the platform (`design`, `workspace`),
+//! drive the cabinet in real time over a serial port (`run`), stand in for
+//! the servo controller (`servo-sim`) and measure the runtime (`bench`).
+//! Each lives in `cmd/`. Only this binary uses `anyhow`; the library returns
 //! typed errors.
 
 mod cmd;

@@ -10,7 +10,9 @@
 //!    time (linear interpolation between the two JSBSim samples around each
 //!    tick, so the result does not depend on thread timing), converts the
 //!    frame once ([`MotionInput::from_jsbsim_body`]) and runs one
-//!    [`Controller`] per algorithm; it never locks, allocates, logs or does
+//!    [`Controller`] per algorithm, each tick then passing that algorithm's
+//!    supervised seat ([`SeatStage`]: the safety supervisor and the virtual
+//!    controller in simulated time); it never locks, allocates, logs or does
 //!    I/O in its loop — tick records go out in batches through a second
 //!    channel, followed by the samples they came from;
 //! 3. **output** (the calling thread) writes `vehicle.csv` and `ticks.csv`
@@ -23,6 +25,7 @@
 //! trace, which therefore reproduces the ticks of the flight that wrote it.
 
 use crate::config::{CabinetConfig, ConfigError};
+use crate::control_loop::{SeatError, SeatStage};
 use crate::controller::Controller;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
 use crate::flight::{create_output, load, FlyError, FlyOptions};
@@ -59,6 +62,9 @@ pub enum PipelineError {
     /// A worker thread panicked.
     #[error("the {0} thread stopped unexpectedly")]
     Thread(&'static str),
+    /// The supervised seat behind the ticks failed to engage.
+    #[error(transparent)]
+    Seat(#[from] SeatError),
 }
 
 /// A fixed-capacity batch of values sent through a channel as one message.
@@ -254,6 +260,7 @@ impl CueingRun {
                     segment: at.segment,
                     algorithm: c.algorithm(),
                     compute_ns: ns,
+                    seat: Default::default(),
                 });
             }
         });
@@ -298,6 +305,7 @@ pub fn run(
 ) -> Result<PipelineResult, PipelineError> {
     let (mut fdm, script) = load(&options.fly)?;
     let mut cueing = CueingRun::new(&options.cabinet, &options.algorithms)?;
+    let mut seats = SeatStage::new(&options.cabinet, &options.algorithms)?;
     let out_dir = &options.fly.out_dir;
     std::fs::create_dir_all(out_dir).map_err(|source| PipelineError::Io {
         path: out_dir.clone(),
@@ -340,8 +348,16 @@ pub fn run(
         // this thread creates the output files (replacing old ones takes
         // milliseconds too).
         let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, &empty_samples, &to_cueing));
-        let cue =
-            scope.spawn(move || cueing_loop(&mut cueing, &from_dynamics, &empty_ticks, &to_output));
+        let cue = scope.spawn(move || {
+            cueing_loop(
+                &mut cueing,
+                &mut seats,
+                &from_dynamics,
+                &empty_ticks,
+                &to_output,
+            );
+            seats.finish()
+        });
         let writers = create(&vehicle_csv)
             .and_then(|w| VehicleCsvWriter::new(w).map_err(io(&vehicle_csv)))
             .and_then(|v| {
@@ -376,7 +392,10 @@ pub fn run(
         let d = dynamics
             .join()
             .map_err(|_| PipelineError::Thread("dynamics"))?;
-        let c = cue.join().map_err(|_| PipelineError::Thread("cueing"));
+        let c = cue
+            .join()
+            .map_err(|_| PipelineError::Thread("cueing"))
+            .and_then(|r| r.map_err(PipelineError::from));
         write_result?;
         Ok((d, c, vehicle, ticks_w))
     })?;
@@ -497,9 +516,11 @@ fn dynamics_loop(
     Ok(())
 }
 
-/// The cueing thread's loop: no lock, no allocation, no I/O.
+/// The cueing thread's loop: no lock, no allocation, no I/O. Every tick
+/// record passes the supervised seat ([`SeatStage`]) on its way out.
 fn cueing_loop(
     cueing: &mut CueingRun,
+    seats: &mut SeatStage,
     from_dynamics: &Receiver<SampleBatch>,
     empty: &Receiver<TickBatch>,
     to_output: &Sender<ToOutput>,
@@ -510,6 +531,7 @@ fn cueing_loop(
     for batch in from_dynamics.iter() {
         for s in batch.items() {
             cueing.push(s, |r| {
+                let r = seats.pass(r);
                 if out.as_mut().is_some_and(|b| b.push(r)) {
                     out = out
                         .take()
@@ -585,6 +607,7 @@ pub fn run_trace(
 ) -> Result<PipelineResult, PipelineError> {
     let started = Instant::now();
     let mut cueing = CueingRun::new(cabinet, algorithms)?;
+    let mut seats = SeatStage::new(cabinet, algorithms)?;
     std::fs::create_dir_all(out_dir).map_err(|source| PipelineError::Io {
         path: out_dir.to_path_buf(),
         source,
@@ -600,6 +623,7 @@ pub fn run_trace(
     let mut err = None;
     for s in samples {
         cueing.push(s, |r| {
+            let r = seats.pass(r);
             if err.is_none() {
                 if let Err(e) = w.write(&r) {
                     err = Some(e);
@@ -611,6 +635,7 @@ pub fn run_trace(
     if let Some(e) = err {
         return Err(io(e));
     }
+    seats.finish()?;
     w.finish().map_err(io)?;
     Ok(PipelineResult {
         script,

@@ -1581,6 +1581,7 @@ mod tests {
                     segment,
                     algorithm: a,
                     compute_ns: 100,
+                    seat: Default::default(),
                 });
             }
         }

@@ -1,22 +1,26 @@
 //! The cabinet runtime behind `bridge run`: JSBSim paced to the wall clock,
-//! the control loop at the control period on a monotonic clock, and the
-//! servo link on its own thread.
+//! the control loop ([`crate::control_loop::run_loop`]) on the monotonic
+//! clock, and the servo link on its own thread (docs/design.md §10).
 //!
 //! ```text
 //!  dynamics ──(latest sample, wall-stamped)──▶ control ──(command)──▶ servo ──▶ port
-//!  (JSBSim, paced)        bounded channel      (Controller +          link.send / poll
-//!                                               Supervisor)  ◀──(link health)──┘
+//!  (JSBSim, paced)        bounded channel      (run_loop:             link.send / poll
+//!                                               Controller, Seat) ◀──(link health)──┘
 //!                                                   │
 //!                                                   └──(status, events)──▶ caller
 //! ```
 //!
-//! The control thread never blocks on a lock, allocates or formats in its
-//! loop: it drains the channels with `try_recv`, runs the pure
-//! [`Controller`] and [`Supervisor`], hands the command to the servo thread
-//! with `try_send`, records its tick lateness and period jitter into
-//! fixed-size histograms ([`DurationHistogram`]), and reports state changes
-//! as plain values. It sleeps to each absolute deadline, spinning for the
-//! last [`SPIN_S`].
+//! What the control thread does in its loop, exactly: it never sleeps on a
+//! channel, never allocates and never formats. It takes samples and link
+//! news with `try_recv` and hands each command over with `try_send` (a full
+//! channel drops the command and counts it). Those calls are not free of
+//! locks: a crossbeam channel takes a short internal lock when a receiver is
+//! parked on it, and the servo thread does park in `recv` on the command
+//! channel between commands, so a `try_send` can briefly contend with it.
+//! (The caller's event relay polls with `try_recv` instead of parking, for
+//! the same reason.) It records tick lateness and period jitter into
+//! fixed-size histograms ([`DurationHistogram`]) and sleeps to each absolute
+//! deadline, spinning for the last [`SPIN_S`].
 //!
 //! Real time: the control and servo threads ask for `SCHED_FIFO` at
 //! [`ServoConfig::rt_priority`] and the process locks its memory when
@@ -28,19 +32,22 @@
 //!
 //! Whatever happens (feed ends or stalls, NaN, link faults, a stop request),
 //! the supervisor brings the seat to its park pose within the limits before
-//! the loop ends; the loop ends only once the seat is parked at rest (or the
-//! link is gone, in which case nothing more can be sent and the controller's
-//! own watchdog parks it).
+//! the loop ends; the loop ends only once the seat is parked at rest, a
+//! fault has brought it to rest, the link is gone (nothing more can be sent;
+//! the controller's own watchdog parks it), or the seat never engaged
+//! ([`RunSummary::never_engaged`] says why).
 
 use crate::config::{CabinetConfig, ConfigError};
+use crate::control_loop::{
+    latency_histogram, run_loop, wait_until, ControllerReport, EngageError, Feed, LinkNews,
+    LoopEnd, LoopLink, LoopSettings, MonotonicClock, Seat, ENGAGE_WINDOW_S,
+};
 use crate::controller::Controller;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
-use crate::pipeline::motion_input;
 use crate::rt;
 use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
-use crate::servo::supervisor::{
-    OperatorCommand, StopReason, Supervisor, SupervisorConfig, SupervisorInput, SupervisorState,
-};
+use crate::servo::protocol::ControllerMode;
+use crate::servo::supervisor::{StopReason, SupervisorState};
 use crate::servo::ServoConfig;
 use crate::timing::{summary as hist_summary, DurationHistogram};
 use crossbeam_channel::{bounded, Receiver, Sender, TryRecvError};
@@ -49,9 +56,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// The control loop spins (instead of sleeping) for this long before each
-/// deadline, s.
-pub const SPIN_S: f64 = 0.0002;
+pub use crate::control_loop::{RunEvent, RunStatus, SPIN_S};
 
 /// Errors of the cabinet runtime (all before any motion, except `Thread`).
 #[derive(Debug, thiserror::Error)]
@@ -65,44 +70,6 @@ pub enum RuntimeError {
     /// A worker thread panicked.
     #[error("the {0} thread stopped unexpectedly")]
     Thread(&'static str),
-}
-
-/// What the runtime reports to its caller as it goes (plain values, no
-/// formatting in the control loop).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RunEvent {
-    /// The supervisor changed state at `t_s` (s since the start).
-    State {
-        /// Time, s.
-        t_s: f64,
-        /// The new state.
-        state: SupervisorState,
-        /// Why, when it is washing out, parking or faulted.
-        reason: Option<StopReason>,
-    },
-    /// The periodic status (about every 0.25 s).
-    Status(RunStatus),
-}
-
-/// The live status line's numbers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RunStatus {
-    /// Time since the start, s.
-    pub t_s: f64,
-    /// Simulation time of the latest vehicle sample, s.
-    pub sim_t_s: f64,
-    /// Supervisor state.
-    pub state: SupervisorState,
-    /// Largest tick lateness in the last status interval, s.
-    pub jitter_max_s: f64,
-    /// Missed deadlines since the start.
-    pub missed_deadlines: u64,
-    /// Link errors since the start (bad frames, I/O).
-    pub link_errors: u64,
-    /// Commands without an ack right now, frames.
-    pub unacked: u32,
-    /// The controller's fault word, 0 when healthy.
-    pub faults: u16,
 }
 
 /// What a run did.
@@ -136,8 +103,24 @@ pub struct RunSummary {
     pub final_state: SupervisorState,
     /// The last stop reason, if any.
     pub reason: Option<StopReason>,
-    /// The last command sent `[slider 1 m, slider 2 m, turntable rad]`.
+    /// The last command the supervisor produced `[slider 1 m, slider 2 m,
+    /// turntable rad]` (not necessarily written: see `last_written`).
     pub final_command: [f64; 3],
+    /// The last command written to the port (m, m, rad), if any was.
+    pub last_written: Option<[f64; 3]>,
+    /// Commands written after the newest acknowledged one at the end, frames
+    /// (0: the last command written was acknowledged).
+    pub unacked_at_end: u32,
+    /// Whether the wire format acknowledges commands (false for SMC3).
+    pub acks_expected: bool,
+    /// The controller's last status: mode, faults, measured pose.
+    pub controller: Option<ControllerReport>,
+    /// The park is confirmed by the controller: its last status, sent after
+    /// the last command, reports the seat parked (or idle) at the park pose
+    /// without faults.
+    pub park_confirmed: bool,
+    /// Set when the seat never engaged: why.
+    pub never_engaged: Option<EngageError>,
     /// The largest |command| step against the limits seen, as a fraction of
     /// `v_max·T` (≤ 1 means every command respected the speed limit).
     pub max_speed_fraction: f64,
@@ -173,10 +156,20 @@ pub struct RunOptions {
     pub duration_s: Option<f64>,
 }
 
+/// What the servo thread returns: the link's totals, the feed-to-wire and
+/// tick-to-wire latencies, and whether it ran under `SCHED_FIFO`.
+type ServoThreadOut = (
+    LinkStats,
+    DurationHistogram,
+    DurationHistogram,
+    LinkNews,
+    Option<Result<(), rt::RtError>>,
+);
+
 /// Runs the cabinet until the seat is parked after a stop request, the end
-/// of the flight, or a fault. `fdm` must be loaded; `stop` is the stop
-/// request (SIGINT/SIGTERM set it); `events` receives state changes and
-/// the status.
+/// of the flight, or a fault, or until it is clear the seat will not engage.
+/// `fdm` must be loaded; `stop` is the stop request (SIGINT/SIGTERM set it);
+/// `events` receives state changes and the status.
 pub fn run(
     mut fdm: Fdm,
     options: &RunOptions,
@@ -185,26 +178,31 @@ pub fn run(
     mut events: impl FnMut(RunEvent),
 ) -> Result<RunSummary, RuntimeError> {
     let cab = &options.cabinet;
-    let period = cab.cueing.period_s;
     let mut controller = Controller::new(cab, options.algorithm)?;
-    let mut supervisor = Supervisor::new(SupervisorConfig::new(cab, &options.servo)?)?;
+    let settings = LoopSettings {
+        period_s: cab.cueing.period_s,
+        duration_s: options.duration_s,
+        engage_window_s: ENGAGE_WINDOW_S,
+    };
     let axes = cab.axes;
-    let limits = cab.axis_limits();
-
     let (sample_tx, sample_rx) = bounded::<(Instant, VehicleSample)>(64);
     let (cmd_tx, cmd_rx) = bounded::<WireCommand>(4);
-    let (health_tx, health_rx) = bounded::<LinkHealth>(64);
+    let (health_tx, health_rx) = bounded::<LinkNews>(64);
     let (event_tx, event_rx) = bounded::<RunEvent>(1024);
     let feed_done = Arc::new(AtomicBool::new(false));
-    let mut realtime = RealtimeOutcome::default();
-    if options.servo.lock_memory {
-        match rt::lock_memory() {
-            Ok(()) => realtime.memory_locked = true,
-            Err(e) => realtime.refused.push(e.to_string()),
-        }
-    }
+    let mut realtime = lock_memory_if_asked(&options.servo);
     let priority = options.servo.rt_priority as i32;
     let start = Instant::now();
+    let clock = MonotonicClock::new(start);
+    let mut seat = Seat::new(
+        cab,
+        &options.servo,
+        ChannelLink {
+            commands: cmd_tx,
+            news: health_rx,
+            last: LinkHealth::default(),
+        },
+    )?;
 
     std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
         let dyn_stop = stop.clone();
@@ -215,78 +213,255 @@ pub fn run(
             // One below the control thread: the ticks have the deadlines.
             let fifo =
                 (priority > 0).then(|| rt::make_current_thread_realtime((priority - 1).max(1)));
-            let (stats, wire, tick_wire) = servo_loop(link, &cmd_rx, &health_tx, &axes);
-            (stats, wire, tick_wire, fifo)
+            let (stats, wire, tick_wire, last) =
+                servo_loop(link, &cmd_rx, &health_tx, &axes, clock);
+            (stats, wire, tick_wire, last, fifo)
         });
         let control = scope.spawn(move || {
             let slack = rt::tighten_timer_slack();
             let fifo = (priority > 0).then(|| rt::make_current_thread_realtime(priority));
-            let summary = control_loop(
+            let mut feed = ChannelFeed {
+                samples: sample_rx,
+                done: &feed_done,
+                clock,
+            };
+            let mut clock = clock;
+            let summary = run_loop(
+                &mut clock,
                 &mut controller,
-                &mut supervisor,
-                ControlIo {
-                    samples: sample_rx,
-                    commands: cmd_tx,
-                    health: health_rx,
-                    events: event_tx,
-                },
-                ControlSettings {
-                    start,
-                    period,
-                    duration_s: options.duration_s,
-                    limits: limits.map(|l| l.v_max * period),
-                },
+                &mut seat,
+                &mut feed,
+                &settings,
                 &stop,
-                &feed_done,
+                |e| {
+                    let _ = event_tx.try_send(e);
+                },
             );
+            // Closing the command channel ends the servo thread.
+            drop(seat);
             (summary, fifo, slack)
         });
-        // Relay events to the caller while the control loop runs. Polled,
-        // never a blocking receive: a receiver blocked on a crossbeam channel
-        // is registered under a mutex that the sender's `try_send` then
-        // takes, and this (normal-priority) thread, preempted while holding
-        // it, stalled the real-time control thread for milliseconds.
-        loop {
-            match event_rx.try_recv() {
-                Ok(e) => events(e),
-                Err(TryRecvError::Empty) => std::thread::sleep(Duration::from_millis(10)),
-                Err(TryRecvError::Disconnected) => break,
-            }
-        }
-        let (mut summary, control_fifo, slack) = control
+        relay_events(&event_rx, &mut events);
+        let (summary, control_fifo, slack) = control
             .join()
             .map_err(|_| RuntimeError::Thread("control"))?;
         let dyn_result = dynamics
             .join()
             .map_err(|_| RuntimeError::Thread("dynamics"))?;
-        let (link, wire, tick_wire, servo_fifo) =
-            servo.join().map_err(|_| RuntimeError::Thread("servo"))?;
-        summary.link = link;
-        summary.feed_to_wire_s = hist_summary(&wire);
-        summary.tick_to_wire_s = hist_summary(&tick_wire);
+        let servo_out = servo.join().map_err(|_| RuntimeError::Thread("servo"))?;
         if let Err(e) = slack {
             realtime.refused.push(e.to_string());
         }
-        match control_fifo {
-            Some(Ok(())) => realtime.control_fifo = true,
-            Some(Err(e)) => realtime.refused.push(format!("control thread: {e}")),
-            None => {}
-        }
-        match servo_fifo {
-            Some(Ok(())) => realtime.servo_fifo = true,
-            Some(Err(e)) => realtime.refused.push(format!("servo thread: {e}")),
-            None => {}
-        }
-        realtime.refused.dedup();
-        summary.realtime = realtime;
+        note_fifo(&mut realtime, "control", control_fifo, |r| {
+            r.control_fifo = true
+        });
+        let summary = summarise(summary, servo_out, &mut realtime, start);
         // A JSBSim failure mid-run has already parked the seat (stale feed).
         dyn_result?;
         Ok(summary)
     })
 }
 
-/// Steps JSBSim so that sim time follows the wall clock, pushing each
-/// sample stamped with its wall time.
+fn lock_memory_if_asked(servo: &ServoConfig) -> RealtimeOutcome {
+    let mut realtime = RealtimeOutcome::default();
+    if servo.lock_memory {
+        match rt::lock_memory() {
+            Ok(()) => realtime.memory_locked = true,
+            Err(e) => realtime.refused.push(e.to_string()),
+        }
+    }
+    realtime
+}
+
+/// Relays events to the caller while the control loop runs. Polled, never a
+/// blocking receive: a receiver blocked on a crossbeam channel is registered
+/// under a lock that the sender's `try_send` then takes, and this
+/// (normal-priority) thread, preempted while holding it, stalled the
+/// real-time control thread for milliseconds.
+fn relay_events(event_rx: &Receiver<RunEvent>, events: &mut impl FnMut(RunEvent)) {
+    loop {
+        match event_rx.try_recv() {
+            Ok(e) => events(e),
+            Err(TryRecvError::Empty) => std::thread::sleep(Duration::from_millis(10)),
+            Err(TryRecvError::Disconnected) => break,
+        }
+    }
+}
+
+fn note_fifo(
+    realtime: &mut RealtimeOutcome,
+    thread: &str,
+    fifo: Option<Result<(), rt::RtError>>,
+    ok: impl FnOnce(&mut RealtimeOutcome),
+) {
+    match fifo {
+        Some(Ok(())) => ok(realtime),
+        Some(Err(e)) => realtime.refused.push(format!("{thread} thread: {e}")),
+        None => {}
+    }
+}
+
+/// The run's summary from the loop's and the servo thread's figures.
+fn summarise(
+    l: crate::control_loop::LoopSummary,
+    servo: ServoThreadOut,
+    realtime: &mut RealtimeOutcome,
+    start: Instant,
+) -> RunSummary {
+    let (link, wire, tick_wire, last, servo_fifo) = servo;
+    note_fifo(realtime, "servo", servo_fifo, |r| r.servo_fifo = true);
+    realtime.refused.dedup();
+    // What the controller said after the last command (the servo thread
+    // waited for it): the final word on what was written and acknowledged.
+    let mut l = l;
+    let mut seat_end = SeatEnd(l.seat);
+    seat_end.absorb(&last);
+    l.seat = seat_end.0;
+    let s = &l.seat;
+    let park_confirmed = park_confirmed(&l, s.controller);
+    RunSummary {
+        ticks: s.ticks,
+        wall_s: start.elapsed().as_secs_f64(),
+        jitter_s: l.lateness_s,
+        period_jitter_s: l.period_jitter_s,
+        feed_to_wire_s: hist_summary(&wire),
+        tick_to_wire_s: hist_summary(&tick_wire),
+        missed_deadlines: l.missed_deadlines,
+        commands_dropped: s.dropped,
+        link,
+        final_state: l.final_state,
+        reason: s.reason,
+        final_command: s.last_command.unwrap_or([f64::NAN; 3]),
+        last_written: s.last_written,
+        unacked_at_end: s.unacked,
+        acks_expected: s.acks_expected,
+        controller: s.controller,
+        park_confirmed,
+        never_engaged: match l.end {
+            LoopEnd::NeverEngaged(e) => Some(e),
+            _ => None,
+        },
+        max_speed_fraction: s.max_speed_fraction,
+        realtime: realtime.clone(),
+    }
+}
+
+/// Whether the controller itself confirms the park: its newest status came
+/// after the last command written (nothing unacknowledged) and reports no
+/// fault, mode parked or idle, at rest where the supervisor parked.
+fn park_confirmed(l: &crate::control_loop::LoopSummary, c: Option<ControllerReport>) -> bool {
+    let s = &l.seat;
+    let (Some(c), Some(written)) = (c, s.last_written) else {
+        return false;
+    };
+    l.end == LoopEnd::Parked
+        && s.acks_expected
+        && s.unacked == 0
+        && c.faults == 0
+        && matches!(c.mode, ControllerMode::Parked | ControllerMode::Idle)
+        && (0..3).all(|i| {
+            let tol = if i < 2 {
+                crate::servo::supervisor::SETTLED_SLIDER_M
+            } else {
+                crate::servo::supervisor::SETTLED_TURNTABLE_RAD
+            };
+            (c.measured[i] - written[i]).abs() <= tol
+        })
+}
+
+/// The control loop's link to the servo thread: commands out with
+/// `try_send` (a full channel drops the command), news in with `try_recv`.
+struct ChannelLink {
+    commands: Sender<WireCommand>,
+    news: Receiver<LinkNews>,
+    /// The controller's state as last reported (it stands until news comes).
+    last: LinkHealth,
+}
+
+impl LoopLink for ChannelLink {
+    fn news(&mut self) -> LinkNews {
+        let mut n = LinkNews {
+            health: LinkHealth {
+                acks_expected: self.last.acks_expected,
+                faults: self.last.faults,
+                measured: self.last.measured,
+                unacked: self.last.unacked,
+                ..LinkHealth::default()
+            },
+            ..LinkNews::default()
+        };
+        loop {
+            match self.news.try_recv() {
+                Ok(m) => merge_news(&mut n, &m),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    n.gone = true;
+                    break;
+                }
+            }
+        }
+        self.last = n.health;
+        n
+    }
+
+    /// The servo thread waits for the last ack itself (it owns the port).
+    fn settle(&mut self, _: &mut dyn FnMut()) -> Option<LinkNews> {
+        None
+    }
+
+    fn send(&mut self, cmd: &ServoCommand, tick_start_s: f64, fresh_feed_s: Option<f64>) -> bool {
+        self.commands
+            .try_send(WireCommand {
+                cmd: *cmd,
+                feed_stamp_s: fresh_feed_s,
+                tick_start_s,
+            })
+            .is_ok()
+    }
+}
+
+/// Adds one poll's news `m` to the tick's `n`: counts add up, the
+/// controller's state is the newest.
+fn merge_news(n: &mut LinkNews, m: &LinkNews) {
+    let (h, x) = (&mut n.health, &m.health);
+    h.statuses += x.statuses;
+    h.errors += x.errors;
+    h.send_failed |= x.send_failed;
+    h.unacked = x.unacked;
+    h.faults = x.faults;
+    h.acks_expected = x.acks_expected;
+    if x.measured.is_some() {
+        h.measured = x.measured;
+    }
+    if m.written.is_some() {
+        n.written = m.written;
+    }
+    if m.mode.is_some() {
+        n.mode = m.mode;
+    }
+}
+
+/// The newest wall-stamped sample from the dynamics thread.
+struct ChannelFeed<'a> {
+    samples: Receiver<(Instant, VehicleSample)>,
+    done: &'a AtomicBool,
+    clock: MonotonicClock,
+}
+
+impl Feed for ChannelFeed<'_> {
+    fn latest(&mut self, _now_s: f64) -> Option<(f64, VehicleSample)> {
+        let mut latest = None;
+        while let Ok((stamp, v)) = self.samples.try_recv() {
+            latest = Some((self.clock.time_of(stamp), v));
+        }
+        latest
+    }
+
+    fn ended(&self) -> bool {
+        self.done.load(Ordering::Relaxed) && self.samples.is_empty()
+    }
+}
+
 fn dynamics_loop(
     fdm: &mut Fdm,
     start: Instant,
@@ -321,70 +496,100 @@ fn dynamics_loop(
 
 /// A command for the servo thread, with the wall time of the vehicle sample
 /// it was first built from (for the feed-to-wire latency).
+
+/// A command for the servo thread, with the loop-clock times of its tick's
+/// start and of the vehicle sample it was first built from (for the
+/// latencies), s.
 struct WireCommand {
     cmd: ServoCommand,
-    feed_stamp: Option<Instant>,
-    tick_start: Instant,
+    feed_stamp_s: Option<f64>,
+    tick_start_s: f64,
 }
 
 /// Sends each command and polls the controller's answers; returns the
-/// link's totals, the feed-to-wire and the tick-to-wire latencies.
+/// link's totals, the feed-to-wire and the tick-to-wire latencies, and what
+/// the controller said after the last command (waited for up to
+/// [`SETTLE_S`]).
 fn servo_loop(
     mut link: Box<dyn ServoLink + Send>,
     commands: &Receiver<WireCommand>,
-    health: &Sender<LinkHealth>,
+    news: &Sender<LinkNews>,
     axes: &crate::config::AxesConfig,
-) -> (LinkStats, DurationHistogram, DurationHistogram) {
+    clock: MonotonicClock,
+) -> (LinkStats, DurationHistogram, DurationHistogram, LinkNews) {
     let mut wire = latency_histogram();
     let mut tick_wire = latency_histogram();
+    let mut last_written = None;
+    // Parks in `recv` between commands (see the module docs).
     while let Ok(c) = commands.recv() {
         let sent = link.send(&c.cmd);
         if sent.is_ok() {
-            let now = Instant::now();
-            tick_wire.record((now - c.tick_start).as_secs_f64());
-            if let Some(stamp) = c.feed_stamp {
-                wire.record((now - stamp).as_secs_f64());
+            last_written = Some(c.cmd.position);
+            let now = clock.time_of(Instant::now());
+            tick_wire.record(now - c.tick_start_s);
+            if let Some(stamp) = c.feed_stamp_s {
+                wire.record(now - stamp);
             }
         }
-        let mut h = LinkHealth::from_report(&link.poll(), axes);
-        h.send_failed = sent.is_err();
-        let _ = health.try_send(h);
+        let report = link.poll();
+        let mut health = LinkHealth::from_report(&report, axes);
+        health.send_failed = sent.is_err();
+        let _ = news.try_send(LinkNews {
+            health,
+            written: sent.is_ok().then_some(c.cmd.position),
+            mode: report.latest.map(|s| s.mode),
+            gone: false,
+        });
     }
-    (*link.stats(), wire, tick_wire)
+    let mut last = settle_link(link.as_mut(), axes);
+    last.written = last_written;
+    (*link.stats(), wire, tick_wire, last)
 }
 
-/// 1 µs bins up to 50 ms (longer samples count as overflow, the maximum
-/// stays exact).
-fn latency_histogram() -> DurationHistogram {
-    DurationHistogram::new(1e-6, 0.05)
-}
+/// How long the servo thread waits after the last command for its ack, s.
+pub const SETTLE_S: f64 = 0.05;
 
-struct ControlIo {
-    samples: Receiver<(Instant, VehicleSample)>,
-    commands: Sender<WireCommand>,
-    health: Receiver<LinkHealth>,
-    events: Sender<RunEvent>,
-}
-
-struct ControlSettings {
-    start: Instant,
-    period: f64,
-    duration_s: Option<f64>,
-    /// Largest position step per tick per axis (`v_max·T`).
-    limits: [f64; 3],
-}
-
-/// Waits for `deadline`: sleeps, then spins the last [`SPIN_S`].
-#[inline]
-fn wait_until(deadline: Instant) {
-    let now = Instant::now();
-    if deadline > now {
-        let wait = deadline - now;
-        if wait.as_secs_f64() > SPIN_S {
-            std::thread::sleep(wait - Duration::from_secs_f64(SPIN_S));
+/// Polls until the last command written is acknowledged (or [`SETTLE_S`]
+/// has passed, or the format has no acks); returns the news gathered.
+fn settle_link(link: &mut (dyn ServoLink + Send), axes: &crate::config::AxesConfig) -> LinkNews {
+    let until = Instant::now() + Duration::from_secs_f64(SETTLE_S);
+    let mut all = LinkNews::default();
+    loop {
+        let report = link.poll();
+        let n = LinkNews {
+            health: LinkHealth::from_report(&report, axes),
+            written: None,
+            mode: report.latest.map(|s| s.mode),
+            gone: false,
+        };
+        merge_news(&mut all, &n);
+        if !report.acks_expected || report.unacked == 0 || Instant::now() >= until {
+            return all;
         }
-        while Instant::now() < deadline {
-            std::hint::spin_loop();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The seat's figures at the end, to add the servo thread's last news to.
+struct SeatEnd(crate::control_loop::SeatStats);
+
+impl SeatEnd {
+    fn absorb(&mut self, news: &LinkNews) {
+        let s = &mut self.0;
+        if news.written.is_some() {
+            s.last_written = news.written;
+        }
+        s.statuses += u64::from(news.health.statuses);
+        s.link_errors += u64::from(news.health.errors);
+        if news.health.acks_expected {
+            s.unacked = news.health.unacked;
+        }
+        if let (Some(mode), Some(measured)) = (news.mode, news.health.measured) {
+            s.controller = Some(ControllerReport {
+                mode,
+                faults: news.health.faults,
+                measured,
+            });
         }
     }
 }
@@ -438,204 +643,4 @@ pub fn timer_baseline(period_s: f64, duration_s: f64, rt_priority: u8) -> TimerB
             .join()
             .expect("the baseline thread does not panic")
     })
-}
-
-fn control_loop(
-    controller: &mut Controller,
-    supervisor: &mut Supervisor,
-    io: ControlIo,
-    s: ControlSettings,
-    stop: &AtomicBool,
-    feed_done: &AtomicBool,
-) -> RunSummary {
-    // Fixed-size statistics: nothing grows while the loop runs.
-    let mut lateness = latency_histogram();
-    let mut period_jitter = latency_histogram();
-    let mut last_start: Option<Instant> = None;
-    let period = s.period;
-    let mut latest: Option<(Instant, VehicleSample)> = None;
-    let mut consumed_stamp: Option<Instant> = None;
-    let mut k: u64 = 0;
-    let mut state = supervisor.state();
-    let mut engaged = false;
-    let mut link_errors = 0u64;
-    let mut dropped = 0u64;
-    let mut last_status = 0.0;
-    let mut interval_jitter = 0.0f64;
-    let mut last_health = LinkHealth::default();
-    let mut reason = None;
-    let mut max_step_frac = 0.0f64;
-    let mut prev_pos: Option<[f64; 3]> = None;
-    let mut gone_since: Option<f64> = None;
-    let mut missed: u64;
-    let mut fault_rest_ticks = 0u64;
-    // The schedule starts when this thread is ready (set-up and thread
-    // start are not lateness); times are still counted from `s.start`.
-    let origin = Instant::now();
-    loop {
-        wait_until(origin + Duration::from_secs_f64(k as f64 * period));
-        let started = Instant::now();
-        let late = ((started - origin).as_secs_f64() - k as f64 * period).max(0.0);
-        lateness.record(late);
-        if let Some(prev) = last_start {
-            period_jitter.record(((started - prev).as_secs_f64() - period).abs());
-        }
-        last_start = Some(started);
-        interval_jitter = interval_jitter.max(late);
-
-        // The newest vehicle sample, and the link's news.
-        while let Ok(x) = io.samples.try_recv() {
-            latest = Some(x);
-        }
-        // The tick's time is taken after the drain: every sample taken was
-        // stamped before it (a sample that arrived between the tick's start
-        // and the drain would otherwise look stamped in the future).
-        let now_s = (Instant::now() - s.start).as_secs_f64();
-        let mut health = LinkHealth {
-            acks_expected: last_health.acks_expected,
-            faults: last_health.faults,
-            measured: last_health.measured,
-            unacked: last_health.unacked,
-            ..LinkHealth::default()
-        };
-        let mut link_gone = false;
-        loop {
-            match io.health.try_recv() {
-                Ok(h) => {
-                    health.statuses += h.statuses;
-                    health.errors += h.errors;
-                    health.send_failed |= h.send_failed;
-                    health.unacked = h.unacked;
-                    health.faults = h.faults;
-                    health.acks_expected = h.acks_expected;
-                    if h.measured.is_some() {
-                        health.measured = h.measured;
-                    }
-                }
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => {
-                    link_gone = true;
-                    break;
-                }
-            }
-        }
-        link_errors += health.errors as u64;
-        last_health = health;
-
-        // The controller's command from the newest sample (held when no new
-        // sample came; the supervisor judges staleness from its stamp).
-        let (target, stamp_s) = match latest {
-            Some((stamp, v)) => {
-                let out = controller.tick(now_s, &motion_input(&v));
-                let c = out.cmd;
-                ([c.p1, c.p2, c.turntable], (stamp - s.start).as_secs_f64())
-            }
-            None => (supervisor.position(), f64::NEG_INFINITY),
-        };
-        let shutdown = stop.load(Ordering::Relaxed)
-            || s.duration_s.is_some_and(|d| now_s >= d)
-            || (feed_done.load(Ordering::Relaxed) && io.samples.is_empty());
-        let mut input = SupervisorInput::new(target, stamp_s, health);
-        input.shutdown = shutdown;
-        // `bridge run` is the operator's start: ask to engage until the
-        // supervisor accepts (it refuses while, say, the link is not yet
-        // healthy), once; after a fault only an operator may restart.
-        if !engaged && latest.is_some() && !shutdown && state == SupervisorState::Parked {
-            input.operator = Some(OperatorCommand::Engage);
-        }
-        let out = supervisor.tick(now_s, &input);
-        missed = out.missed_deadlines;
-        if let Some(prev) = prev_pos {
-            for ((p, q), lim) in out.position.iter().zip(prev).zip(s.limits) {
-                max_step_frac = max_step_frac.max((p - q).abs() / lim);
-            }
-        }
-        prev_pos = Some(out.position);
-        let fresh = latest.filter(|l| consumed_stamp != Some(l.0)).map(|l| l.0);
-        if fresh.is_some() {
-            consumed_stamp = fresh;
-        }
-        let cmd = ServoCommand::new(controller_axes(controller), out.position, out.flags);
-        let r = io.commands.try_send(WireCommand {
-            cmd,
-            feed_stamp: fresh,
-            tick_start: started,
-        });
-        match r {
-            Ok(()) => {}
-            Err(_) => dropped += 1,
-        }
-        if out.reason.is_some() {
-            reason = out.reason;
-        }
-        if out.state != state {
-            state = out.state;
-            engaged |= state == SupervisorState::Engaging;
-            let _ = io.events.try_send(RunEvent::State {
-                t_s: now_s,
-                state,
-                reason: out.reason,
-            });
-        }
-        if now_s - last_status >= 0.25 {
-            last_status = now_s;
-            let _ = io.events.try_send(RunEvent::Status(RunStatus {
-                t_s: now_s,
-                sim_t_s: latest.map_or(0.0, |l| l.1.t_s),
-                state,
-                jitter_max_s: interval_jitter,
-                missed_deadlines: out.missed_deadlines,
-                link_errors,
-                unacked: health.unacked,
-                faults: health.faults,
-            }));
-            interval_jitter = 0.0;
-        }
-        k += 1;
-        if out.parked && shutdown {
-            break;
-        }
-        // A fault is latched (only an operator clears it, while parked): once
-        // the supervisor has brought the seat to rest for half a second,
-        // the run is over.
-        if state == SupervisorState::Fault && out.velocity.iter().all(|v| *v == 0.0) {
-            fault_rest_ticks += 1;
-            if fault_rest_ticks as f64 * period >= 0.5 {
-                break;
-            }
-        } else {
-            fault_rest_ticks = 0;
-        }
-        // With the servo thread gone nothing reaches the drives any more:
-        // give the supervisor a moment to fault, then stop.
-        if link_gone {
-            let since = *gone_since.get_or_insert(now_s);
-            if now_s - since > 0.5 {
-                break;
-            }
-        }
-    }
-    drop(io.commands);
-    let wall_s = s.start.elapsed().as_secs_f64();
-    RunSummary {
-        ticks: k,
-        wall_s,
-        jitter_s: hist_summary(&lateness),
-        period_jitter_s: hist_summary(&period_jitter),
-        // Measured by the servo thread; filled in by `run`.
-        feed_to_wire_s: [0.0; 3],
-        tick_to_wire_s: [0.0; 3],
-        missed_deadlines: missed,
-        commands_dropped: dropped,
-        final_state: supervisor.state(),
-        reason,
-        max_speed_fraction: max_step_frac,
-        final_command: prev_pos.unwrap_or_else(|| supervisor.position()),
-        link: LinkStats::default(),
-        realtime: RealtimeOutcome::default(),
-    }
-}
-
-fn controller_axes(c: &Controller) -> &crate::config::AxesConfig {
-    &c.config().axes
 }

@@ -22,11 +22,14 @@
 //! | `sent_yaw_rad sent_pitch_rad sent_roll_rad` | pose the sent command produces |
 //! | `ax_onset_mps2 ay_onset_mps2` | onset acceleration the sent motion delivers at the head |
 //! | `limited ik_failed rejected` | limiter acted, no inverse kinematics, input rejected (0/1) |
+//! | `supervisor_state` | the safety supervisor's state after the tick (`running`, …) |
+//! | `supervisor_limited` | the supervisor changed the command: its limiter acted, or it was not running (0/1) |
 //!
 //! Compute times are not written (they differ run to run and would break
 //! byte-identical traces); the report summarises them.
 
 use crate::controller::TickOut;
+use crate::servo::supervisor::SupervisorState;
 use cueing::roma::KktCase;
 use cueing::Algorithm;
 use std::io::{self, Write};
@@ -42,6 +45,30 @@ pub struct TickRecord {
     pub algorithm: Algorithm,
     /// Time the controller took for this tick, ns.
     pub compute_ns: u64,
+    /// What the safety supervisor did with the command (docs/design.md §10).
+    pub seat: SeatRecord,
+}
+
+/// The supervisor's part of one tick record (`ticks.csv`'s last columns).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SeatRecord {
+    /// The supervisor's state after the tick.
+    pub state: SupervisorState,
+    /// The supervisor changed the controller's command: its limiter acted,
+    /// or it was not running and sent its own.
+    pub limited: bool,
+}
+
+/// The name of a supervisor state in files.
+pub fn supervisor_state_name(s: SupervisorState) -> &'static str {
+    match s {
+        SupervisorState::Parked => "parked",
+        SupervisorState::Engaging => "engaging",
+        SupervisorState::Running => "running",
+        SupervisorState::Washout => "washout",
+        SupervisorState::Parking => "parking",
+        SupervisorState::Fault => "fault",
+    }
 }
 
 /// The header of `ticks.csv` (without the newline).
@@ -52,7 +79,7 @@ yaw_rad,pitch_rad,roll_rad,yaw_rate_radps,pitch_rate_radps,roll_rate_radps,\
 b_yaw_rad,b_pitch_rad,b_roll_rad,w_pitch,w_roll,kkt_yaw,kkt_pitch,kkt_roll,\
 p1_m,p2_m,turntable_rad,p1_counts,p2_counts,turntable_counts,\
 sent_yaw_rad,sent_pitch_rad,sent_roll_rad,ax_onset_mps2,ay_onset_mps2,\
-limited,ik_failed,rejected";
+limited,ik_failed,rejected,supervisor_state,supervisor_limited";
 
 /// The name of an algorithm in files and reports.
 pub fn algorithm_name(a: Algorithm) -> &'static str {
@@ -169,8 +196,10 @@ impl<W: Write> TicksCsvWriter<W> {
         }
         self.i(o.limited as i64)?;
         self.i(o.ik_failed as i64)?;
+        self.i(d.input_rejected as i64)?;
+        self.s(supervisor_state_name(r.seat.state))?;
         self.out
-            .write_all(if d.input_rejected { b"1\n" } else { b"0\n" })
+            .write_all(if r.seat.limited { b"1\n" } else { b"0\n" })
     }
 
     /// Flushes and returns the underlying writer.
@@ -192,6 +221,7 @@ mod tests {
             segment: 3,
             algorithm: Algorithm::Clwf,
             compute_ns: 5,
+            seat: SeatRecord::default(),
         })
         .unwrap();
         let text = String::from_utf8(w.finish().unwrap()).unwrap();

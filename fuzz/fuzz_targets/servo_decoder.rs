@@ -2,8 +2,8 @@
 //! must never panic, and a valid frame after them must decode (resync).
 #![no_main]
 
-use bridge::servo::protocol::{self, flags, CommandFrame, Decoder, Frame};
 use libfuzzer_sys::fuzz_target;
+use xmotion_protocol::{self as protocol, flags, CommandFrame, Decoder, Frame};
 
 fuzz_target!(|data: &[u8]| {
     let mut dec = Decoder::new();

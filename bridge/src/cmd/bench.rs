@@ -11,6 +11,7 @@ use super::common::{profile_dir, with_profile};
 use super::run::load_script;
 use anyhow::Context;
 use bridge::config::CabinetConfig;
+use bridge::fdm::default_root;
 use bridge::runtime::{run, timer_baseline, RealtimeOutcome, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
 use bridge::servo::ServoConfig;
@@ -86,6 +87,10 @@ pub struct RealtimeArgs {
     /// Folder of aircraft motion profiles.
     #[arg(long)]
     pub aircraft_dir: Option<PathBuf>,
+
+    /// JSBSim data root (aircraft, engines, systems). Default: the built-in one.
+    #[arg(long)]
+    pub jsbsim_root: Option<PathBuf>,
 
     /// Directory for realtime.json and realtime.md; created if missing.
     #[arg(long, default_value = "out/bench-realtime")]
@@ -392,7 +397,8 @@ fn one_run(
             fifo: b.fifo,
         }
     });
-    let (fdm, aircraft) = load_script(&args.script)?;
+    let root = args.jsbsim_root.clone().unwrap_or_else(default_root);
+    let (fdm, aircraft) = load_script(&args.script, &root)?;
     let dir = profile_dir(args.aircraft_dir.as_deref(), Some(&args.script));
     let (mut cabinet, _) = with_profile(base, &dir, &aircraft)?;
     cabinet.cueing.period_s = 1.0 / rate;

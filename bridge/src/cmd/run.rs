@@ -3,13 +3,16 @@
 use super::common::{profile_dir, with_profile};
 use anyhow::Context;
 use bridge::config::CabinetConfig;
+use bridge::control_loop::fault_names;
 use bridge::fdm::{default_root, Fdm, FdmOptions};
-use bridge::runtime::{run, RunEvent, RunOptions};
-use bridge::script::ScriptInfo;
+use bridge::flight::{load, FlyOptions};
+use bridge::runtime::{run, RunEvent, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
-use bridge::servo::ServoFormat;
-use clap::Args;
+use bridge::servo::supervisor::SupervisorState;
+use bridge::servo::{ServoConfig, ServoFormat};
+use clap::{Args, ValueEnum};
 use cueing::Algorithm;
+use std::fs::File;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -42,12 +45,12 @@ pub struct RunArgs {
     pub port: Option<String>,
 
     /// Wire format (overrides servo.format).
-    #[arg(long, value_parser = ["xmotion", "smc3"])]
-    pub format: Option<String>,
+    #[arg(long, value_enum)]
+    pub format: Option<FormatChoice>,
 
     /// Which cueing flies the seat.
-    #[arg(long, default_value = "roma", value_parser = ["roma", "clwf"])]
-    pub cueing: String,
+    #[arg(long, value_enum, default_value = "roma")]
+    pub cueing: RunCueing,
 
     /// Stop (and park) after this many seconds.
     #[arg(long)]
@@ -62,26 +65,119 @@ pub struct RunArgs {
     pub out: PathBuf,
 }
 
-/// Loads a JSBSim script for a real-time run: the FDM and the script's
-/// aircraft name. A missing or broken script is an error naming it.
-pub fn load_script(script: &Path) -> anyhow::Result<(Fdm, String)> {
-    if !script.is_file() {
-        anyhow::bail!(
-            "script not found: {} (the seat stays parked)",
-            script.display()
-        );
+/// The wire format on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatChoice {
+    /// Our own protocol: targets, flags, acks, status, watchdog.
+    Xmotion,
+    /// SMC3-compatible output: 10-bit targets only, no feedback.
+    Smc3,
+}
+
+impl From<FormatChoice> for ServoFormat {
+    fn from(f: FormatChoice) -> Self {
+        match f {
+            FormatChoice::Xmotion => ServoFormat::Xmotion,
+            FormatChoice::Smc3 => ServoFormat::Smc3,
+        }
     }
-    let mut fdm = Fdm::new(&FdmOptions::default())?;
-    let info = ScriptInfo::read(script)?;
-    let ic = info.local_initial_conditions(script);
-    fdm.load_script(script, None, ic.as_deref())
+}
+
+/// The cueing that flies the seat.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RunCueing {
+    /// The real-time optimal algorithm.
+    Roma,
+    /// The classical washout alone.
+    Clwf,
+}
+
+impl From<RunCueing> for Algorithm {
+    fn from(c: RunCueing) -> Self {
+        match c {
+            RunCueing::Roma => Algorithm::Roma,
+            RunCueing::Clwf => Algorithm::Clwf,
+        }
+    }
+}
+
+/// Loads a JSBSim script for a real-time run (through [`load`], on the data
+/// root `root`): the FDM and the script's aircraft name. A missing or broken
+/// script is an error naming it.
+pub fn load_script(script: &Path, root: &Path) -> anyhow::Result<(Fdm, String)> {
+    let options = FlyOptions {
+        root: root.to_path_buf(),
+        ..FlyOptions::new(script, std::env::temp_dir())
+    };
+    let (fdm, info) = load(&options)
         .with_context(|| format!("loading {} (the seat stays parked)", script.display()))?;
     Ok((fdm, info.aircraft))
+}
+
+/// The session log `run.log`: every line is flushed as it is written, so a
+/// crash or a kill leaves every event up to it.
+struct SessionLog {
+    file: File,
+    path: PathBuf,
+}
+
+impl SessionLog {
+    fn create(dir: &Path) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join("run.log");
+        let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        Ok(Self { file, path })
+    }
+
+    /// Writes one line and flushes it (a failing log never stops the run).
+    fn line(&mut self, text: &str) {
+        let _ = writeln!(self.file, "{text}").and_then(|()| self.file.flush());
+    }
 }
 
 /// Runs `bridge run`.
 pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     // Everything is checked before anything opens or moves.
+    let (base, servo) = servo_config(&args)?;
+    let (fdm, aircraft) = load_flight(&args)?;
+    let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
+    let (cabinet, _) = with_profile(&base, &dir, &aircraft)?;
+    let link = open_link(&servo)
+        .with_context(|| format!("opening servo port {} (the seat stays parked)", servo.port))?;
+    let mut log = SessionLog::create(&args.out)?;
+    log.line(&format!(
+        "bridge run: aircraft {aircraft}, port {} ({:?}), cueing {:?}",
+        servo.port, servo.format, args.cueing
+    ));
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
+    }
+    let options = RunOptions {
+        cabinet,
+        servo,
+        algorithm: args.cueing.into(),
+        duration_s: args.duration,
+    };
+    let tty = std::io::stderr().is_terminal();
+    let summary = run(fdm, &options, link, stop, |e| on_event(e, tty, &mut log))?;
+    if tty {
+        eprintln!();
+    }
+    let rt_line = realtime_line(&summary);
+    log.line(&rt_line);
+    eprintln!("{rt_line}");
+    for line in closing_lines(&summary, &options.servo) {
+        log.line(&line);
+        println!("{line}");
+    }
+    println!("log: {}", log.path.display());
+    verdict(&summary, &mut log)
+}
+
+/// The cabinet and its `[servo]` section, with the command line's
+/// overrides, validated; `--duration` checked.
+fn servo_config(args: &RunArgs) -> anyhow::Result<(CabinetConfig, ServoConfig)> {
     let (base, mut servo) = match &args.config {
         Some(p) => {
             CabinetConfig::from_file_with_servo(p).context("refusing the cabinet configuration")?
@@ -91,12 +187,8 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.port {
         servo.port = p.clone();
     }
-    if let Some(f) = &args.format {
-        servo.format = if f == "smc3" {
-            ServoFormat::Smc3
-        } else {
-            ServoFormat::Xmotion
-        };
+    if let Some(f) = args.format {
+        servo.format = f.into();
     }
     servo
         .validate(&base)
@@ -106,8 +198,14 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
             anyhow::bail!("--duration must be a positive number of seconds, got {d}");
         }
     }
-    let (fdm, aircraft) = match (&args.script, &args.aircraft) {
-        (Some(script), _) => load_script(script)?,
+    Ok((base, servo))
+}
+
+/// The script, or the aircraft from initial conditions: the FDM and the
+/// aircraft's name.
+fn load_flight(args: &RunArgs) -> anyhow::Result<(Fdm, String)> {
+    match (&args.script, &args.aircraft) {
+        (Some(script), _) => load_script(script, &default_root()),
         (None, Some(name)) => {
             let mut fdm = Fdm::new(&FdmOptions::default())?;
             let ic = args.ic.clone().unwrap_or_else(|| {
@@ -118,113 +216,45 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
             });
             fdm.load_model(name, &ic, 1.0 / 120.0)
                 .with_context(|| format!("loading aircraft {name} (the seat stays parked)"))?;
-            (fdm, name.clone())
+            Ok((fdm, name.clone()))
         }
         (None, None) => unreachable!("clap requires a script or --aircraft"),
-    };
-    let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
-    let (cabinet, _) = with_profile(&base, &dir, &aircraft)?;
-    let link = open_link(&servo)
-        .with_context(|| format!("opening servo port {} (the seat stays parked)", servo.port))?;
-
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let log_path = args.out.join("run.log");
-    let mut log = std::fs::File::create(&log_path)
-        .with_context(|| format!("creating {}", log_path.display()))?;
-    writeln!(
-        log,
-        "bridge run: aircraft {aircraft}, port {} ({:?}), cueing {}",
-        servo.port, servo.format, args.cueing
-    )?;
-
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
     }
-    let options = RunOptions {
-        cabinet,
-        servo,
-        algorithm: if args.cueing == "clwf" {
-            Algorithm::Clwf
-        } else {
-            Algorithm::Roma
-        },
-        duration_s: args.duration,
-    };
-    let tty = std::io::stderr().is_terminal();
-    let summary = run(fdm, &options, link, stop, |e| match e {
+}
+
+/// A state change to the log (and the terminal when it is not a live status
+/// line); the status to the live line.
+fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
+    match e {
         RunEvent::State { t_s, state, reason } => {
-            let _ = writeln!(
-                log,
-                "{t_s:9.3} s  state {state:?}{}",
-                reason.map(|r| format!(" ({r:?})")).unwrap_or_default()
-            );
+            let why = reason.map(|r| format!(" ({r:?})")).unwrap_or_default();
+            log.line(&format!("{t_s:9.3} s  state {state:?}{why}"));
             if !tty {
-                eprintln!(
-                    "{t_s:9.3} s  {state:?}{}",
-                    reason.map(|r| format!(" ({r:?})")).unwrap_or_default()
-                );
+                eprintln!("{t_s:9.3} s  {state:?}{why}");
             }
         }
-        RunEvent::Status(s) => {
-            if tty {
-                eprint!(
-                    "\r{:8.1} s  sim {:7.1} s  {:<9} jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
-                    s.t_s,
-                    s.sim_t_s,
-                    format!("{:?}", s.state),
-                    s.jitter_max_s * 1e6,
-                    s.missed_deadlines,
-                    s.link_errors,
-                    s.unacked,
-                    s.faults
-                );
-            }
-        }
-    })?;
-    if tty {
-        eprintln!();
+        RunEvent::Status(s) if tty => eprint!(
+            "\r{:8.1} s  sim {:7.1} s  {:<9} jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
+            s.t_s,
+            s.sim_t_s,
+            format!("{:?}", s.state),
+            s.jitter_max_s * 1e6,
+            s.missed_deadlines,
+            s.link_errors,
+            s.unacked,
+            s.faults
+        ),
+        RunEvent::Status(_) => {}
     }
-    let us = |x: [f64; 3]| format!("{:.0}/{:.0}/{:.0} µs", x[0] * 1e6, x[1] * 1e6, x[2] * 1e6);
-    let line = format!(
-        "ended {:?}{} after {:.1} s, {} ticks; tick lateness (median/p99/max) {}, \
-         period jitter {}, feed-to-wire {}, tick-to-wire {}; missed deadlines {}, commands dropped {}, \
-         frames sent {}, status frames {}, link errors {}",
-        summary.final_state,
-        summary.reason.map(|r| format!(" ({r:?})")).unwrap_or_default(),
-        summary.wall_s,
-        summary.ticks,
-        us(summary.jitter_s),
-        us(summary.period_jitter_s),
-        us(summary.feed_to_wire_s),
-        us(summary.tick_to_wire_s),
-        summary.missed_deadlines,
-        summary.commands_dropped,
-        summary.link.sent,
-        summary.link.statuses,
-        summary.link.crc_errors
-            + summary.link.framing_errors
-            + summary.link.bad_acks
-            + summary.link.io_errors,
-    );
-    let line = format!(
-        "{line}; final command {:.6} m, {:.6} m, {:.6} rad",
-        summary.final_command[0], summary.final_command[1], summary.final_command[2]
-    );
+}
+
+fn realtime_line(summary: &RunSummary) -> String {
     let rt = &summary.realtime;
-    let rt_line = format!(
+    let fifo = |on: bool| if on { "SCHED_FIFO" } else { "normal" };
+    format!(
         "real time: control thread {}, servo thread {}, memory {}{}",
-        if rt.control_fifo {
-            "SCHED_FIFO"
-        } else {
-            "normal"
-        },
-        if rt.servo_fifo {
-            "SCHED_FIFO"
-        } else {
-            "normal"
-        },
+        fifo(rt.control_fifo),
+        fifo(rt.servo_fifo),
         if rt.memory_locked {
             "locked"
         } else {
@@ -235,20 +265,143 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         } else {
             format!(" (refused: {})", rt.refused.join("; "))
         }
-    );
-    writeln!(log, "{rt_line}")?;
-    eprintln!("{rt_line}");
-    writeln!(log, "{line}")?;
-    println!("{line}");
-    println!("log: {}", log_path.display());
-    if summary.final_state == bridge::servo::supervisor::SupervisorState::Fault {
-        anyhow::bail!(
-            "the run ended in a fault ({}); the seat was parked as far as the link allowed",
-            summary
-                .reason
-                .map(|r| format!("{r:?}"))
-                .unwrap_or_else(|| "unknown".into())
+    )
+}
+
+fn pose(p: [f64; 3]) -> String {
+    format!("{:.6} m, {:.6} m, {:.6} rad", p[0], p[1], p[2])
+}
+
+/// The closing lines: the run's figures; what was last written and
+/// acknowledged; the controller's last report; whether the park is confirmed.
+fn closing_lines(s: &RunSummary, servo: &ServoConfig) -> Vec<String> {
+    let us = |x: [f64; 3]| format!("{:.0}/{:.0}/{:.0} µs", x[0] * 1e6, x[1] * 1e6, x[2] * 1e6);
+    let l = &s.link;
+    let mut lines = vec![format!(
+        "ended {:?}{} after {:.1} s, {} ticks; tick lateness (median/p99/max) {}, \
+         period jitter {}, feed-to-wire {}, tick-to-wire {}; missed deadlines {}, commands dropped {}, \
+         frames sent {}, status frames {}, link errors {}; final command {}",
+        s.final_state,
+        s.reason.map(|r| format!(" ({r:?})")).unwrap_or_default(),
+        s.wall_s,
+        s.ticks,
+        us(s.jitter_s),
+        us(s.period_jitter_s),
+        us(s.feed_to_wire_s),
+        us(s.tick_to_wire_s),
+        s.missed_deadlines,
+        s.commands_dropped,
+        l.sent,
+        l.statuses,
+        l.crc_errors + l.framing_errors + l.bad_acks + l.io_errors,
+        pose(s.final_command),
+    )];
+    lines.push(match s.last_written {
+        None => "last command written: none (nothing reached the port)".into(),
+        Some(p) if !s.acks_expected => format!(
+            "last command written: {} ({} frames); not acknowledged: {:?} gives no feedback",
+            pose(p),
+            l.sent,
+            servo.format
+        ),
+        Some(p) if s.unacked_at_end == 0 => format!(
+            "last command written: {} ({} frames), acknowledged by the controller",
+            pose(p),
+            l.sent
+        ),
+        Some(p) => format!(
+            "last command written: {} ({} frames); the last {} written were not acknowledged",
+            pose(p),
+            l.sent,
+            s.unacked_at_end
+        ),
+    });
+    lines.push(match s.controller {
+        Some(c) => format!(
+            "controller last reported: mode {:?}, faults {:#06x}{}, pose {}",
+            c.mode,
+            c.faults,
+            if c.faults == 0 {
+                String::new()
+            } else {
+                format!(" ({})", fault_names(c.faults))
+            },
+            pose(c.measured)
+        ),
+        None if s.acks_expected => "controller last reported: never (no valid status frame)".into(),
+        None => format!(
+            "controller last reported: nothing ({:?} has no status)",
+            servo.format
+        ),
+    });
+    if l.unexpected_bytes > 0 {
+        lines.push(format!(
+            "the port answered {} bytes, which {:?} never does{}",
+            l.unexpected_bytes,
+            servo.format,
+            if l.xmotion_frames > 0 {
+                format!(
+                    "; {} of them were xmotion frames: the controller speaks xmotion \
+                     (use --format xmotion)",
+                    l.xmotion_frames
+                )
+            } else {
+                String::new()
+            }
+        ));
+    }
+    lines.push(if s.park_confirmed {
+        "park confirmed by the controller".into()
+    } else {
+        format!("park NOT confirmed: {}", why_unconfirmed(s, servo))
+    });
+    lines
+}
+
+fn why_unconfirmed(s: &RunSummary, servo: &ServoConfig) -> String {
+    if !s.acks_expected {
+        return format!(
+            "{:?} gives no feedback; nothing confirms the commands arrived",
+            servo.format
         );
+    }
+    if s.final_state != SupervisorState::Parked {
+        return format!("the run ended in {:?}", s.final_state);
+    }
+    match s.controller {
+        None => "the controller never answered".into(),
+        Some(_) if s.unacked_at_end > 0 => format!(
+            "the last {} commands were not acknowledged",
+            s.unacked_at_end
+        ),
+        Some(c) if c.faults != 0 => format!("the controller reports faults {:#06x}", c.faults),
+        Some(c) => format!(
+            "the controller reports mode {:?} at {}, not parked at the last command",
+            c.mode,
+            pose(c.measured)
+        ),
+    }
+}
+
+/// The exit: an error when the seat never engaged (with the reason, also in
+/// `run.log`) or the run ended in a fault.
+fn verdict(s: &RunSummary, log: &mut SessionLog) -> anyhow::Result<()> {
+    if let Some(e) = &s.never_engaged {
+        log.line(&format!("refused: the seat never engaged: {e}"));
+        anyhow::bail!("the seat never engaged: {e}");
+    }
+    if s.final_state == SupervisorState::Fault {
+        let reason = s
+            .reason
+            .map(|r| format!("{r:?}"))
+            .unwrap_or_else(|| "unknown".into());
+        let parked = if s.park_confirmed {
+            "the controller confirms the park"
+        } else {
+            "the park is NOT confirmed"
+        };
+        log.line(&format!("fault: {reason}; {parked}"));
+        anyhow::bail!("the run ended in a fault ({reason}); {parked}");
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! protocol on a pseudo-terminal (or a given port), with fault injection.
 
 use anyhow::Context;
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimCounters, SimServer};
+use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimCounters, SimNotice, SimServer};
 use bridge::servo::ServoConfig;
 use clap::Args;
 use std::io::Write;
@@ -82,7 +82,7 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("opening {name}"))?;
             announce(&name, &args)?;
             let mut server = SimServer::new(port, model, args.fault);
-            server.run(&stop)?;
+            server.run_notifying(&stop, notice)?;
             report(&server.model().counters());
         }
         None => {
@@ -94,12 +94,28 @@ pub fn run_servo_sim(args: ServoSimArgs) -> anyhow::Result<()> {
             announce(&name, &args)?;
             // `slave` stays open so the pty survives clients coming and going.
             let mut server = SimServer::new(master, model, args.fault);
-            server.run(&stop)?;
+            server.run_notifying(&stop, notice)?;
             drop(slave);
             report(&server.model().counters());
         }
     }
     Ok(())
+}
+
+/// What the controller's operator should know, on stderr as it happens.
+fn notice(n: SimNotice) {
+    match n {
+        SimNotice::WatchdogParked { t_s, watchdog_s } => eprintln!(
+            "servo-sim: {t_s:.3} s: watchdog: no valid frame for {watchdog_s} s; parking the \
+             seat and latching WATCHDOG (a host clears it with CLEAR_FAULT once parked)"
+        ),
+        SimNotice::DriveFault { t_s } => {
+            eprintln!("servo-sim: {t_s:.3} s: injected drive fault on axis 1; braking to rest")
+        }
+        SimNotice::Stalled { t_s } => {
+            eprintln!("servo-sim: {t_s:.3} s: injected stall; no longer reading or answering")
+        }
+    }
 }
 
 /// The closing line on stderr (`bridge bench realtime` reads it).

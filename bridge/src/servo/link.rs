@@ -87,6 +87,10 @@ pub struct LinkStats {
     pub bad_acks: u64,
     /// Read or write errors other than timeouts.
     pub io_errors: u64,
+    /// Bytes received on a format that never answers (SMC3), bytes.
+    pub unexpected_bytes: u64,
+    /// Valid xmotion frames among them: the port speaks xmotion, frames.
+    pub xmotion_frames: u64,
 }
 
 /// A servo link: send a command per tick, poll the controller's answers.
@@ -165,9 +169,9 @@ impl<P: Read + Write> XmotionLink<P> {
         }
     }
 
-    /// The port, e.g. to change its timeout.
-    pub fn port_mut(&mut self) -> &mut P {
-        &mut self.port
+    /// The port (for an in-process virtual controller: its model).
+    pub fn port(&self) -> &P {
+        &self.port
     }
 
     /// The newest acknowledged sequence number, if any.
@@ -313,25 +317,34 @@ impl<P: Read + Write> ServoLink for XmotionLink<P> {
 }
 
 /// SMC3-compatible output ([`smc3`]) over a port: targets only, no answers.
+///
+/// An SMC3 board sends nothing back, so whatever arrives is counted
+/// ([`LinkStats::unexpected_bytes`]) and reported as link errors; valid
+/// xmotion frames among it ([`LinkStats::xmotion_frames`]) mean the port
+/// speaks our protocol instead.
 #[derive(Debug)]
 pub struct Smc3Link<P> {
     port: P,
     scaling: Smc3Scaling,
     stats: LinkStats,
+    decoder: protocol::Decoder,
+    rx: [u8; 256],
 }
 
-impl<P: Write> Smc3Link<P> {
+impl<P: Read + Write> Smc3Link<P> {
     /// A link over `port` with the axis scaling.
     pub fn new(port: P, scaling: Smc3Scaling) -> Self {
         Self {
             port,
             scaling,
             stats: LinkStats::default(),
+            decoder: protocol::Decoder::new(),
+            rx: [0; 256],
         }
     }
 }
 
-impl<P: Write> ServoLink for Smc3Link<P> {
+impl<P: Read + Write> ServoLink for Smc3Link<P> {
     fn send(&mut self, cmd: &ServoCommand) -> Result<(), LinkError> {
         let bytes = smc3::encode(&self.scaling, cmd.position);
         let r = write_frame(&mut self.port, &bytes);
@@ -344,7 +357,26 @@ impl<P: Write> ServoLink for Smc3Link<P> {
     }
 
     fn poll(&mut self) -> LinkReport {
-        LinkReport::default()
+        let mut report = LinkReport::default();
+        // Bounded like the xmotion poll; nothing is expected at all.
+        for _ in 0..16 {
+            let n = match self.port.read(&mut self.rx) {
+                Ok(0) | Err(_) => break,
+                Ok(n) => n,
+            };
+            self.stats.unexpected_bytes += n as u64;
+            report.errors += 1;
+            let rx = self.rx;
+            for &b in &rx[..n] {
+                if let Some(Ok(_)) = self.decoder.push(b) {
+                    self.stats.xmotion_frames += 1;
+                }
+            }
+            if n < self.rx.len() {
+                break;
+            }
+        }
+        report
     }
 
     fn stats(&self) -> &LinkStats {

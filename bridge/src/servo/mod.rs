@@ -1,8 +1,9 @@
 //! The servo link layer and the safety supervisor: what stands between the
 //! controller's motor commands and the drives of a seat with a person in it.
 //!
-//! * [`protocol`]: our own binary protocol (COBS framing, CRC-32, version 1),
-//!   documented for firmware authors in `docs/servo-protocol.md`.
+//! * [`protocol`]: our own binary protocol (COBS framing, CRC-32, version 1):
+//!   the `no_std` crate `xmotion-protocol`, documented for firmware authors
+//!   in `docs/servo-protocol.md`.
 //! * [`smc3`]: the SMC3-compatible output (`[A..][B..][C..]`, 10-bit).
 //! * [`link`]: the [`link::ServoLink`] trait and its two implementations
 //!   over any `Read + Write` (a serial port, a pseudo-terminal, a pipe).
@@ -23,7 +24,9 @@
 //! [`ServoConfig`] is the `[servo]` section of the cabinet configuration.
 
 pub mod link;
-pub mod protocol;
+/// The wire protocol: the `xmotion-protocol` crate (shared with firmware
+/// and the fuzz target).
+pub use xmotion_protocol as protocol;
 pub mod sim;
 pub mod smc3;
 pub mod supervisor;

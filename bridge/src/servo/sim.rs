@@ -190,6 +190,11 @@ impl SimController {
 
     /// Handles a valid command frame received at `now_s`.
     pub fn on_frame(&mut self, now_s: f64, f: &CommandFrame) {
+        // A host silent for longer than the watchdog is a new session: its
+        // sequence numbers start afresh.
+        if self.armed && now_s - self.last_valid_s > self.cfg.watchdog_s {
+            self.newest_seq = None;
+        }
         let c = &mut self.counters;
         match self.newest_seq {
             Some(n) => {
@@ -439,34 +444,120 @@ impl Dice {
     }
 }
 
-/// The virtual controller served on a port (the controller end of a pty).
-#[derive(Debug)]
-pub struct SimServer<P> {
-    port: P,
+/// What the virtual controller tells its operator (the `servo-sim` console).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SimNotice {
+    /// The watchdog fired at `t_s` (s since the start): no valid frame for
+    /// longer than the watchdog time, so the seat parks and `WATCHDOG` is latched.
+    WatchdogParked {
+        /// Time since the start, s.
+        t_s: f64,
+        /// The watchdog time, s.
+        watchdog_s: f64,
+    },
+    /// An injected drive fault latched at `t_s` (s since the start).
+    DriveFault {
+        /// Time since the start, s.
+        t_s: f64,
+    },
+    /// The injected stall began at `t_s`: nothing is read or answered any more.
+    Stalled {
+        /// Time since the start, s.
+        t_s: f64,
+    },
+}
+
+/// The virtual controller without its port: bytes in, bytes out, at times
+/// given by the caller (the wall clock in [`SimServer`], the simulated clock
+/// in [`VirtualPort`]). Injects the planned faults.
+#[derive(Debug, Clone)]
+pub struct SimCore {
     model: SimController,
     plan: FaultPlan,
     dice: Dice,
     decoder: protocol::Decoder,
-    outbox: VecDeque<(f64, Vec<u8>)>,
+    outbox: VecDeque<(f64, [u8; 2 * protocol::MAX_WIRE + 40], usize)>,
+    drive_fault_done: bool,
+    stall_noticed: bool,
+    watchdog_latched: bool,
 }
 
-impl<P: Read + Write> SimServer<P> {
-    /// A server of `model` on `port` (whose reads should time out within a
-    /// few milliseconds) injecting `plan`.
-    pub fn new(port: P, model: SimController, plan: FaultPlan) -> Self {
+impl SimCore {
+    /// The model `model` injecting `plan`.
+    pub fn new(model: SimController, plan: FaultPlan) -> Self {
         Self {
-            port,
             model,
             dice: Dice(plan.seed.max(1)),
             plan,
             decoder: protocol::Decoder::new(),
-            outbox: VecDeque::new(),
+            outbox: VecDeque::with_capacity(64),
+            drive_fault_done: false,
+            stall_noticed: false,
+            watchdog_latched: false,
         }
     }
 
     /// The model, as it is now.
     pub fn model(&self) -> &SimController {
         &self.model
+    }
+
+    /// Whether the planned stall has begun at `now_s` (nothing is read or
+    /// answered from then on).
+    pub fn stalled(&self, now_s: f64) -> bool {
+        self.plan.stall_after_s.is_some_and(|t| now_s >= t)
+    }
+
+    /// Advances the model to `now_s` (injecting a planned drive fault when
+    /// due); `notify` hears what an operator would want to know.
+    pub fn advance(&mut self, now_s: f64, notify: &mut impl FnMut(SimNotice)) {
+        if self.stalled(now_s) && !self.stall_noticed {
+            self.stall_noticed = true;
+            notify(SimNotice::Stalled { t_s: now_s });
+        }
+        if !self.drive_fault_done && self.plan.drive_fault_after_s.is_some_and(|t| now_s >= t) {
+            self.model.inject_drive_fault(0);
+            self.drive_fault_done = true;
+            notify(SimNotice::DriveFault { t_s: now_s });
+        }
+        self.model.advance(now_s);
+        let latched = self.model.faults() & faults::WATCHDOG != 0;
+        if latched && !self.watchdog_latched {
+            notify(SimNotice::WatchdogParked {
+                t_s: self.model.time().unwrap_or(now_s),
+                watchdog_s: self.model.cfg.watchdog_s,
+            });
+        }
+        self.watchdog_latched = latched;
+    }
+
+    /// Takes bytes received at `now_s` (ignored while stalled): every valid
+    /// command frame is handed to the model and answered.
+    pub fn receive(&mut self, now_s: f64, bytes: &[u8]) {
+        if self.stalled(now_s) {
+            return;
+        }
+        for &b in bytes {
+            match self.decoder.push(b) {
+                Some(Ok(Frame::Command(c))) => {
+                    self.model.on_frame(now_s, &c);
+                    self.answer(now_s);
+                }
+                Some(_) => self.model.on_bad_frame(),
+                None => {}
+            }
+        }
+    }
+
+    /// The next answer due at `now_s`, if any (bytes for the wire).
+    pub fn pop_due(&mut self, now_s: f64, out: &mut [u8]) -> Option<usize> {
+        if self.stalled(now_s) || !self.outbox.front().is_some_and(|(t, _, _)| *t <= now_s) {
+            return None;
+        }
+        let (_, bytes, n) = self.outbox.pop_front()?;
+        let n = n.min(out.len());
+        out[..n].copy_from_slice(&bytes[..n]);
+        Some(n)
     }
 
     fn answer(&mut self, now: f64) {
@@ -476,13 +567,15 @@ impl<P: Read + Write> SimServer<P> {
         }
         let mut wire = [0u8; protocol::MAX_WIRE];
         let n = status.encode(&mut wire);
-        let mut bytes = Vec::with_capacity(2 * n + 16);
+        let mut bytes = [0u8; 2 * protocol::MAX_WIRE + 40];
+        let mut len = 0;
         if self.dice.chance(self.plan.garbage) {
             for _ in 0..(1 + self.dice.next() % 40) {
-                bytes.push(self.dice.next() as u8);
+                bytes[len] = self.dice.next() as u8;
+                len += 1;
             }
         }
-        let mut frame = wire[..n].to_vec();
+        let mut frame = wire;
         if self.dice.chance(self.plan.corrupt) {
             // Flip one bit of a non-delimiter byte, keeping it non-zero so the
             // framing stays and the CRC must catch it.
@@ -497,43 +590,65 @@ impl<P: Read + Write> SimServer<P> {
                 frame[i] = 0x5A;
             }
         }
-        bytes.extend_from_slice(&frame);
+        bytes[len..len + n].copy_from_slice(&frame[..n]);
+        len += n;
         if self.dice.chance(self.plan.duplicate) {
-            bytes.extend_from_slice(&wire[..n]);
+            bytes[len..len + n].copy_from_slice(&wire[..n]);
+            len += n;
         }
-        self.outbox.push_back((now + self.plan.delay_s, bytes));
+        // A bounded outbox: a host that never reads cannot grow it.
+        if self.outbox.len() < 1024 {
+            self.outbox.push_back((now + self.plan.delay_s, bytes, len));
+        }
+    }
+}
+
+/// The virtual controller served on a port (the controller end of a pty).
+#[derive(Debug)]
+pub struct SimServer<P> {
+    port: P,
+    core: SimCore,
+}
+
+impl<P: Read + Write> SimServer<P> {
+    /// A server of `model` on `port` (whose reads should time out within a
+    /// few milliseconds) injecting `plan`.
+    pub fn new(port: P, model: SimController, plan: FaultPlan) -> Self {
+        Self {
+            port,
+            core: SimCore::new(model, plan),
+        }
+    }
+
+    /// The model, as it is now.
+    pub fn model(&self) -> &SimController {
+        self.core.model()
     }
 
     /// Serves until `stop` is set: reads commands, steps the model, answers
     /// every valid command with a status frame, injecting the planned faults.
     pub fn run(&mut self, stop: &AtomicBool) -> std::io::Result<()> {
+        self.run_notifying(stop, |_| {})
+    }
+
+    /// [`Self::run`], telling `notify` when the watchdog parks the seat, an
+    /// injected fault begins, and so on (times on the wall clock since the start).
+    pub fn run_notifying(
+        &mut self,
+        stop: &AtomicBool,
+        mut notify: impl FnMut(SimNotice),
+    ) -> std::io::Result<()> {
         let t0 = Instant::now();
         let mut buf = [0u8; 256];
-        let mut drive_fault_done = false;
         while !stop.load(Ordering::Relaxed) {
             let now = t0.elapsed().as_secs_f64();
-            let stalled = self.plan.stall_after_s.is_some_and(|t| now >= t);
-            if stalled {
+            if self.core.stalled(now) {
+                self.core.advance(now, &mut notify);
                 std::thread::sleep(Duration::from_millis(2));
                 continue;
             }
-            if !drive_fault_done && self.plan.drive_fault_after_s.is_some_and(|t| now >= t) {
-                self.model.inject_drive_fault(0);
-                drive_fault_done = true;
-            }
             match self.port.read(&mut buf) {
-                Ok(n) => {
-                    for &b in &buf[..n] {
-                        match self.decoder.push(b) {
-                            Some(Ok(Frame::Command(c))) => {
-                                self.model.on_frame(now, &c);
-                                self.answer(now);
-                            }
-                            Some(_) => self.model.on_bad_frame(),
-                            None => {}
-                        }
-                    }
-                }
+                Ok(n) => self.core.receive(now, &buf[..n]),
                 Err(e)
                     if matches!(
                         e.kind(),
@@ -543,16 +658,109 @@ impl<P: Read + Write> SimServer<P> {
                 Err(_) => std::thread::sleep(Duration::from_millis(5)),
             }
             let now = t0.elapsed().as_secs_f64();
-            self.model.advance(now);
-            while self.outbox.front().is_some_and(|(t, _)| *t <= now) {
-                let (_, bytes) = self.outbox.pop_front().expect("front exists");
-                match self.port.write_all(&bytes).and_then(|()| self.port.flush()) {
+            self.core.advance(now, &mut notify);
+            let mut out = [0u8; 2 * protocol::MAX_WIRE + 40];
+            while let Some(n) = self.core.pop_due(now, &mut out) {
+                match self
+                    .port
+                    .write_all(&out[..n])
+                    .and_then(|()| self.port.flush())
+                {
                     Ok(()) => {}
                     Err(e) if e.kind() == ErrorKind::TimedOut => {}
                     Err(_) => std::thread::sleep(Duration::from_millis(5)),
                 }
             }
         }
+        Ok(())
+    }
+}
+
+/// The time of a simulated clock, shared lock-free between the loop that
+/// sets it and the [`VirtualPort`] that reads it (an `f64` in an atomic), s.
+#[derive(Debug, Clone, Default)]
+pub struct SharedTime(std::sync::Arc<std::sync::atomic::AtomicU64>);
+
+impl SharedTime {
+    /// The time now, s.
+    pub fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(Ordering::Relaxed))
+    }
+
+    /// Sets the time, s.
+    pub fn set(&self, t_s: f64) {
+        self.0.store(t_s.to_bits(), Ordering::Relaxed);
+    }
+}
+
+/// The virtual controller in-process, as a byte port for an
+/// [`XmotionLink`](super::link::XmotionLink): what the host writes reaches
+/// the controller at once (at the simulated time), and its answers become
+/// readable when due. Deterministic: nothing depends on the wall clock.
+#[derive(Debug)]
+pub struct VirtualPort {
+    core: SimCore,
+    time: SharedTime,
+    notices: Vec<SimNotice>,
+}
+
+impl VirtualPort {
+    /// The model `model` injecting `plan`, on the simulated clock `time`.
+    pub fn new(model: SimController, plan: FaultPlan, time: SharedTime) -> Self {
+        Self {
+            core: SimCore::new(model, plan),
+            time,
+            notices: Vec::new(),
+        }
+    }
+
+    /// The controller model, as it is now.
+    pub fn model(&self) -> &SimController {
+        self.core.model()
+    }
+
+    /// What the controller would have told its operator so far.
+    pub fn notices(&self) -> impl Iterator<Item = &SimNotice> {
+        self.notices.iter()
+    }
+
+    fn advance(&mut self) -> f64 {
+        let now = self.time.get();
+        let notices = &mut self.notices;
+        self.core.advance(now, &mut |n| notices.push(n));
+        now
+    }
+}
+
+impl Read for VirtualPort {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let now = self.advance();
+        let mut n = 0;
+        let mut one = [0u8; 2 * protocol::MAX_WIRE + 40];
+        while buf.len() - n >= one.len() {
+            match self.core.pop_due(now, &mut one) {
+                Some(m) => {
+                    buf[n..n + m].copy_from_slice(&one[..m]);
+                    n += m;
+                }
+                None => break,
+            }
+        }
+        if n == 0 {
+            return Err(ErrorKind::WouldBlock.into());
+        }
+        Ok(n)
+    }
+}
+
+impl Write for VirtualPort {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let now = self.advance();
+        self.core.receive(now, buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
         Ok(())
     }
 }

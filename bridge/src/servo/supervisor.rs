@@ -63,13 +63,6 @@ pub enum SupervisorState {
     Fault,
 }
 
-impl SupervisorState {
-    /// Whether the drives are asked to move (anything but Parked).
-    pub fn is_active(self) -> bool {
-        !matches!(self, Self::Parked)
-    }
-}
-
 /// Why the supervisor left Running (or refused to start).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
@@ -413,14 +406,29 @@ impl Supervisor {
             })
     }
 
-    /// Runs one control tick at `now_s` (the runtime's monotonic clock, s).
+    /// Runs one control tick at `now_s` (the runtime's monotonic clock, s):
+    /// the clock, the link, the monitors of the moving states, the vehicle
+    /// data, the soft stops, the operator, the motion, the ends of phases.
     pub fn tick(&mut self, now_s: f64, input: &SupervisorInput) -> SupervisorOutput {
-        use SupervisorState as S;
-        let mut refused = None;
-        let link = &input.link;
+        self.check_clock(now_s, input.deadline_missed);
+        self.account_link(&input.link);
+        self.monitor_moving(&input.link);
+        self.check_feed(input);
+        self.soft_stops(input);
+        let refused = self.operator(input);
+        let prev = self.position();
+        self.motion(&input.target);
+        let position = self.position();
+        let limited =
+            self.main.iter().any(|l| l.limited()) && self.state == SupervisorState::Running;
+        self.end_phases();
+        self.output(prev, position, limited, refused)
+    }
 
-        // Clock: going backwards is a fault; lateness is a missed deadline.
-        let mut late = input.deadline_missed;
+    /// Clock: going backwards (or not finite) is a fault; lateness beyond
+    /// the slack is a missed deadline.
+    fn check_clock(&mut self, now_s: f64, deadline_missed: bool) {
+        let mut late = deadline_missed;
         match self.last_now {
             Some(last) if !(now_s >= last) => self.fault(StopReason::ClockBackwards),
             Some(last) => {
@@ -436,8 +444,11 @@ impl Supervisor {
         } else {
             self.missed_run = 0;
         }
+    }
 
-        // Link bookkeeping.
+    /// Link bookkeeping: the error score, whether the controller ever
+    /// answered, its fault word and measured pose.
+    fn account_link(&mut self, link: &LinkHealth) {
         self.error_score = (self.error_score - self.cfg.link_error_decay * link.statuses as f64)
             .max(0.0)
             + link.errors as f64
@@ -456,8 +467,12 @@ impl Supervisor {
         if self.controller_faults == 0 {
             self.clear_pending = false;
         }
+    }
 
-        // Monitors of the moving states.
+    /// Monitors of the moving states: controller faults, link errors,
+    /// missing acks latch a fault.
+    fn monitor_moving(&mut self, link: &LinkHealth) {
+        use SupervisorState as S;
         if matches!(
             self.state,
             S::Engaging | S::Running | S::Washout | S::Parking
@@ -470,8 +485,11 @@ impl Supervisor {
                 self.fault(StopReason::AcksMissing);
             }
         }
+    }
 
-        // The vehicle data (only matters while running).
+    /// The vehicle data: non-finite, time going backwards or ahead, or stale
+    /// washes out (only matters while running).
+    fn check_feed(&mut self, input: &SupervisorInput) {
         let stamp = input.feed_stamp_s;
         let feed_problem = if !input.target.iter().all(|x| x.is_finite()) {
             Some(StopReason::FeedNonFinite)
@@ -491,13 +509,16 @@ impl Supervisor {
         if stamp.is_finite() && stamp > self.last_feed_stamp {
             self.last_feed_stamp = stamp;
         }
-        if self.state == S::Running {
+        if self.state == SupervisorState::Running {
             if let Some(r) = feed_problem {
-                self.begin_slow(S::Washout, self.cfg.neutral, Some(r));
+                self.begin_slow(SupervisorState::Washout, self.cfg.neutral, Some(r));
             }
         }
+    }
 
-        // Soft stops.
+    /// Soft stops: shutdown, a run of missed deadlines, the operator's Park.
+    fn soft_stops(&mut self, input: &SupervisorInput) {
+        use SupervisorState as S;
         let soft_stop = if input.shutdown {
             Some(StopReason::Shutdown)
         } else if self.missed_run >= self.cfg.max_missed_deadlines {
@@ -512,15 +533,18 @@ impl Supervisor {
                 self.begin_slow(S::Parking, self.cfg.park, Some(r));
             }
         }
+    }
 
-        // Operator.
+    /// The operator's Engage or ClearFault; returns the refusal, if any.
+    fn operator(&mut self, input: &SupervisorInput) -> Option<Refusal> {
+        use SupervisorState as S;
         match input.operator {
             Some(OperatorCommand::Engage) => {
-                refused = if self.state == S::Fault || self.controller_faults != 0 {
+                if self.state == S::Fault || self.controller_faults != 0 {
                     Some(Refusal::Faulted)
                 } else if self.state != S::Parked {
                     Some(Refusal::NotParked)
-                } else if !self.link_healthy(link) {
+                } else if !self.link_healthy(&input.link) {
                     Some(Refusal::LinkUnhealthy)
                 } else if input.shutdown {
                     Some(Refusal::NotParked)
@@ -529,29 +553,32 @@ impl Supervisor {
                     self.missed_run = 0;
                     self.begin_slow(S::Engaging, self.cfg.neutral, None);
                     None
-                };
+                }
             }
             Some(OperatorCommand::ClearFault) => match self.state {
                 S::Fault if self.arrived() => {
                     self.state = S::Parked;
                     self.clear_pending = self.controller_faults != 0;
+                    None
                 }
-                S::Fault => refused = Some(Refusal::StillMoving),
-                S::Parked if self.controller_faults != 0 => self.clear_pending = true,
-                _ => refused = Some(Refusal::NothingToClear),
+                S::Fault => Some(Refusal::StillMoving),
+                S::Parked if self.controller_faults != 0 => {
+                    self.clear_pending = true;
+                    None
+                }
+                _ => Some(Refusal::NothingToClear),
             },
-            _ => {}
+            _ => None,
         }
+    }
 
-        // Motion: the slow limiter (if any) feeds the main one, which is
-        // always the last stage.
-        let prev = self.position();
+    /// Motion: the slow limiter (if any) feeds the main one, which is always
+    /// the last stage.
+    fn motion(&mut self, target: &[f64; 3]) {
+        use SupervisorState as S;
         match self.state {
             S::Parked => {
-                let at = match self.measured {
-                    Some(m) => m,
-                    None => prev,
-                };
+                let at = self.measured.unwrap_or_else(|| self.position());
                 for i in 0..3 {
                     self.main[i].reset(at[i]);
                     self.slow[i].reset(at[i]);
@@ -559,7 +586,7 @@ impl Supervisor {
             }
             S::Running => {
                 for i in 0..3 {
-                    self.main[i].step(input.target[i]);
+                    self.main[i].step(target[i]);
                 }
             }
             S::Engaging | S::Washout | S::Parking | S::Fault if self.braking => {
@@ -576,10 +603,11 @@ impl Supervisor {
                 }
             }
         }
-        let position = self.position();
-        let limited = self.main.iter().any(|l| l.limited()) && self.state == S::Running;
+    }
 
-        // Phase ends.
+    /// Phase ends: engaged, washed out, parked.
+    fn end_phases(&mut self) {
+        use SupervisorState as S;
         let arrived = self.state != S::Parked && self.arrived();
         match self.state {
             S::Engaging if arrived => self.state = S::Running,
@@ -590,7 +618,17 @@ impl Supervisor {
             S::Parking if arrived && self.measured_settled() => self.state = S::Parked,
             _ => {}
         }
+    }
 
+    /// The tick's output: flags by state, the command's velocity.
+    fn output(
+        &self,
+        prev: [f64; 3],
+        position: [f64; 3],
+        limited: bool,
+        refused: Option<Refusal>,
+    ) -> SupervisorOutput {
+        use SupervisorState as S;
         let flags = match self.state {
             S::Engaging | S::Running | S::Washout | S::Parking => flags::ENABLE,
             S::Fault => flags::PARK,

@@ -7,7 +7,13 @@
 //! little-endian. The host sends a [`CommandFrame`] every control tick (the
 //! heartbeat); the controller answers each valid one with a [`StatusFrame`].
 //!
-//! Nothing here allocates; the decoder never panics whatever bytes it gets.
+//! `no_std` and allocation-free: a controller firmware can use this crate
+//! as it is (its only dependency is `crc`, itself `no_std`), and the host
+//! (`bridge`) uses the same code, so both ends share one definition of the
+//! wire. The decoder never panics whatever bytes it gets (the fuzz target
+//! `fuzz/fuzz_targets/servo_decoder.rs` checks that without building JSBSim).
+
+#![cfg_attr(not(test), no_std)]
 
 /// The protocol version this module speaks (the first payload byte).
 pub const VERSION: u8 = 1;
@@ -136,16 +142,13 @@ pub enum Frame {
 }
 
 /// Why a received frame was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DecodeError {
     /// The bytes between two delimiters are not valid COBS.
-    #[error("invalid COBS framing")]
     Cobs,
     /// More bytes than any frame arrived before a delimiter (dropped up to the next one).
-    #[error("frame longer than {MAX_WIRE} bytes")]
     Overflow,
     /// The CRC does not match.
-    #[error("CRC mismatch (got {got:#010x}, computed {computed:#010x})")]
     Crc {
         /// CRC carried by the frame.
         got: u32,
@@ -153,21 +156,40 @@ pub enum DecodeError {
         computed: u32,
     },
     /// The version byte is not [`VERSION`].
-    #[error("unsupported protocol version {0}")]
     Version(u8),
     /// The frame type is unknown.
-    #[error("unknown frame type {0:#04x}")]
     UnknownType(u8),
     /// The length does not match the frame type.
-    #[error("frame of {len} bytes has the wrong length for its type")]
     Length {
         /// Decoded length (payload + CRC), bytes.
         len: usize,
     },
     /// A status frame carries an unknown mode byte.
-    #[error("unknown controller mode {0}")]
     Mode(u8),
 }
+
+impl core::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Cobs => write!(f, "invalid COBS framing"),
+            Self::Overflow => write!(f, "frame longer than {MAX_WIRE} bytes"),
+            Self::Crc { got, computed } => {
+                write!(
+                    f,
+                    "CRC mismatch (got {got:#010x}, computed {computed:#010x})"
+                )
+            }
+            Self::Version(v) => write!(f, "unsupported protocol version {v}"),
+            Self::UnknownType(t) => write!(f, "unknown frame type {t:#04x}"),
+            Self::Length { len } => {
+                write!(f, "frame of {len} bytes has the wrong length for its type")
+            }
+            Self::Mode(m) => write!(f, "unknown controller mode {m}"),
+        }
+    }
+}
+
+impl core::error::Error for DecodeError {}
 
 /// COBS-encodes `data` into `out` and appends the delimiter; returns the
 /// number of bytes written. `out` must hold `data.len() + data.len()/254 + 2`.
@@ -372,8 +394,8 @@ impl Decoder {
             }
             return None;
         }
-        let len = std::mem::replace(&mut self.len, 0);
-        if std::mem::replace(&mut self.overflowed, false) || len == 0 {
+        let len = core::mem::replace(&mut self.len, 0);
+        if core::mem::replace(&mut self.overflowed, false) || len == 0 {
             return None;
         }
         let mut raw = [0u8; MAX_WIRE];
