@@ -528,3 +528,448 @@ fn a_run_of_missed_deadlines_soft_stops_isolated_ones_do_not() {
     rig.until(S::Parked, 20_000);
     rig.assert_at(rig.cfg.park);
 }
+
+// ---------------------------------------------------------------------------
+// The same fault cases inside the one control loop (controller → supervisor →
+// servo link), in simulated time with the virtual controller in-process:
+// deterministic, and every command is checked as the controller decoded it
+// from the wire.
+
+mod in_the_loop {
+    use super::*;
+    use bridge::control_loop::{
+        run_loop, Clock, DirectLink, EngageError, Feed, LoopEnd, LoopSettings, LoopSummary,
+        RunEvent, Seat, SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
+    };
+    use bridge::controller::Controller;
+    use bridge::fdm::VehicleSample;
+    use bridge::servo::counts_to_si;
+    use bridge::servo::link::XmotionLink;
+    use bridge::servo::protocol::{CommandFrame, ControllerMode};
+    use bridge::servo::sim::{FaultPlan, SharedTime, SimConfig, SimController, VirtualPort};
+    use cueing::Algorithm;
+    use std::sync::atomic::AtomicBool;
+
+    /// A steady turn with a gentle sway, at 100 Hz of loop time, with faults
+    /// on request (times since the feed's first sample, s).
+    #[derive(Default)]
+    struct TestFeed {
+        t0: Option<f64>,
+        end_s: f64,
+        stall_after_s: Option<f64>,
+        nan_after_s: Option<f64>,
+        spike_at_s: Option<f64>,
+        ended: bool,
+    }
+
+    impl TestFeed {
+        fn lasting(end_s: f64) -> Self {
+            Self {
+                end_s,
+                ..Self::default()
+            }
+        }
+    }
+
+    impl Feed for TestFeed {
+        fn latest(&mut self, now_s: f64) -> Option<(f64, VehicleSample)> {
+            let t0 = *self.t0.get_or_insert(now_s);
+            let t = now_s - t0;
+            if t >= self.end_s {
+                self.ended = true;
+                return None;
+            }
+            if self.stall_after_s.is_some_and(|s| t >= s) {
+                return None;
+            }
+            let mut fx = 0.5 * (t * 1.3).sin();
+            if self.spike_at_s.is_some_and(|s| (t - s).abs() < 0.005) {
+                fx = 1e6;
+            }
+            if self.nan_after_s.is_some_and(|s| t >= s) {
+                fx = f64::NAN;
+            }
+            let sample = VehicleSample {
+                t_s: t,
+                specific_force_body: [fx, 1.0 * (t * 0.7).sin(), -9.81],
+                body_rates: [0.1 * (t * 0.9).sin(), 0.05 * (t * 1.1).cos(), 0.05],
+                ..VehicleSample::default()
+            };
+            Some((now_s, sample))
+        }
+
+        fn ended(&self) -> bool {
+            self.ended
+        }
+    }
+
+    /// Simulated time whose reading jumps by `by_s` once `at_s` has passed,
+    /// while the virtual controller's own time (the shared clock) goes on
+    /// steadily: a host clock that jumps.
+    struct JumpingClock {
+        inner: SimulatedClock,
+        period: f64,
+        at_s: f64,
+        by_s: f64,
+    }
+
+    impl Clock for JumpingClock {
+        fn now_s(&mut self) -> f64 {
+            let t = self.inner.now_s();
+            if t >= self.at_s {
+                t + self.by_s
+            } else {
+                t
+            }
+        }
+
+        fn wait_until(&mut self, _t_s: f64) {
+            let t = self.inner.now_s() + self.period;
+            self.inner.set(t);
+        }
+    }
+
+    fn cabinet() -> CabinetConfig {
+        CabinetConfig::default()
+    }
+
+    /// The virtual controller in-process with `plan`, recording every
+    /// command frame it decodes.
+    fn new_link(plan: FaultPlan, time: SharedTime) -> VirtualLink {
+        let model =
+            SimController::new(SimConfig::from_cabinet(&cabinet(), &ServoConfig::default()))
+                .unwrap();
+        let mut port = VirtualPort::new(model, plan, time);
+        port.record_frames(true);
+        DirectLink::new(XmotionLink::new(port), cabinet().axes)
+    }
+
+    fn new_seat(link: VirtualLink) -> Seat<VirtualLink> {
+        Seat::new(&cabinet(), &ServoConfig::default(), link).unwrap()
+    }
+
+    fn fly_with(
+        clock: &mut impl Clock,
+        seat: &mut Seat<VirtualLink>,
+        feed: &mut TestFeed,
+    ) -> (LoopSummary, Vec<RunEvent>) {
+        let mut controller = Controller::new(&cabinet(), Algorithm::Roma).unwrap();
+        let settings = LoopSettings {
+            period_s: cabinet().cueing.period_s,
+            duration_s: None,
+            engage_window_s: ENGAGE_WINDOW_S,
+        };
+        let mut events = Vec::new();
+        let summary = run_loop(
+            clock,
+            &mut controller,
+            seat,
+            feed,
+            &settings,
+            &AtomicBool::new(false),
+            |e| events.push(e),
+        );
+        (summary, events)
+    }
+
+    /// A flight from a fresh controller at t = 0 with `plan`.
+    fn fly(plan: FaultPlan, mut feed: TestFeed) -> (LoopSummary, Vec<RunEvent>, Seat<VirtualLink>) {
+        let mut clock = SimulatedClock::starting_at(0.0);
+        let mut seat = new_seat(new_link(plan, clock.shared()));
+        let (summary, events) = fly_with(&mut clock, &mut seat, &mut feed);
+        check_wire(seat.link().inner().port().received());
+        (summary, events, seat)
+    }
+
+    fn states(events: &[RunEvent]) -> Vec<(S, Option<StopReason>)> {
+        events
+            .iter()
+            .filter_map(|e| match e {
+                RunEvent::State { state, reason, .. } => Some((*state, *reason)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Every command as the controller decoded it from the wire: finite,
+    /// inside the soft stroke, and (while the drives are enabled or parking)
+    /// within the speed and acceleration limits, to one motor count.
+    fn check_wire(frames: &[(f64, CommandFrame)]) {
+        let cab = cabinet();
+        let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
+        let t = cfg.period_s;
+        let one = counts_to_si(&cab.axes, [1, 1, 1]);
+        let zero = counts_to_si(&cab.axes, [0, 0, 0]);
+        let count = [0, 1, 2].map(|i| (one[i] - zero[i]).abs());
+        assert!(!frames.is_empty(), "nothing reached the controller");
+        let mut prev: Option<([f64; 3], [f64; 3], u16)> = None;
+        for (_, f) in frames {
+            let p = counts_to_si(&cab.axes, f.targets);
+            let mut v = [0.0; 3];
+            for i in 0..3 {
+                let l = cfg.limits[i];
+                assert!(
+                    p[i].is_finite() && p[i] >= l.min - count[i] && p[i] <= l.max + count[i],
+                    "axis {i} commanded to {} outside [{}, {}]",
+                    p[i],
+                    l.min,
+                    l.max
+                );
+                if let Some((q, qv, qflags)) = prev {
+                    v[i] = (p[i] - q[i]) / t;
+                    let moving = (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0;
+                    if moving {
+                        assert!(
+                            v[i].abs() <= l.v_max + 2.0 * count[i] / t,
+                            "axis {i} speed {} > {}",
+                            v[i],
+                            l.v_max
+                        );
+                        assert!(
+                            (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
+                            "axis {i} acceleration {}",
+                            (v[i] - qv[i]) / t
+                        );
+                    }
+                }
+            }
+            prev = Some((p, v, f.flags));
+        }
+    }
+
+    #[test]
+    fn a_healthy_flight_engages_runs_parks_and_the_controller_confirms() {
+        let (s, events, seat) = fly(FaultPlan::default(), TestFeed::lasting(10.0));
+        assert_eq!(s.end, LoopEnd::Parked);
+        let st: Vec<S> = states(&events).into_iter().map(|x| x.0).collect();
+        assert_eq!(st, vec![S::Engaging, S::Running, S::Parking, S::Parked]);
+        assert_eq!(s.seat.reason, Some(StopReason::Shutdown));
+        assert!(s.seat.max_speed_fraction <= 1.0 + 1e-9);
+        // The last command was acknowledged and the controller idles at park.
+        assert_eq!(s.seat.unacked, 0);
+        let c = s.seat.controller.unwrap();
+        assert_eq!((c.mode, c.faults), (ControllerMode::Idle, 0));
+        let park = seat.supervisor().config().park;
+        for i in 0..3 {
+            assert!((c.measured[i] - park[i]).abs() < 2e-4, "{:?}", c.measured);
+        }
+        // One frame per tick reached the controller, none lost.
+        let m = seat.link().inner().port().model().counters();
+        assert_eq!(m.frames, s.seat.ticks);
+        assert_eq!((m.missing, m.out_of_order, m.bad), (0, 0, 0));
+    }
+
+    #[test]
+    fn the_loop_is_deterministic() {
+        let run = || {
+            let (s, events, seat) = fly(
+                FaultPlan {
+                    drop: 0.05,
+                    corrupt: 0.02,
+                    seed: 3,
+                    ..FaultPlan::default()
+                },
+                TestFeed::lasting(6.0),
+            );
+            (s, events, seat.link().inner().port().received().to_vec())
+        };
+        let a = run();
+        let b = run();
+        assert_eq!(a.0, b.0);
+        assert_eq!(a.1, b.1);
+        assert_eq!(a.2, b.2);
+    }
+
+    #[test]
+    fn a_nan_feed_washes_out_then_parks() {
+        let feed = TestFeed {
+            nan_after_s: Some(5.0),
+            ..TestFeed::lasting(20.0)
+        };
+        let (s, events, _) = fly(FaultPlan::default(), feed);
+        let st = states(&events);
+        assert!(
+            st.contains(&(S::Washout, Some(StopReason::FeedNonFinite))),
+            "{st:?}"
+        );
+        assert_eq!(s.end, LoopEnd::Parked);
+        assert_eq!(s.final_state, S::Parked);
+    }
+
+    #[test]
+    fn a_feed_stall_washes_out_then_parks() {
+        let feed = TestFeed {
+            stall_after_s: Some(5.0),
+            ..TestFeed::lasting(20.0)
+        };
+        let (s, events, _) = fly(FaultPlan::default(), feed);
+        let st = states(&events);
+        assert!(
+            st.contains(&(S::Washout, Some(StopReason::FeedStale))),
+            "{st:?}"
+        );
+        assert_eq!(s.end, LoopEnd::Parked);
+    }
+
+    #[test]
+    fn a_spike_is_limited_and_the_flight_goes_on() {
+        let feed = TestFeed {
+            spike_at_s: Some(5.0),
+            ..TestFeed::lasting(10.0)
+        };
+        let (s, events, _) = fly(FaultPlan::default(), feed);
+        let st: Vec<S> = states(&events).into_iter().map(|x| x.0).collect();
+        assert_eq!(st, vec![S::Engaging, S::Running, S::Parking, S::Parked]);
+        assert_eq!(s.end, LoopEnd::Parked);
+    }
+
+    #[test]
+    fn a_controller_that_stops_answering_is_a_fault_lost_acks() {
+        let plan = FaultPlan {
+            stall_after_s: Some(5.0),
+            ..FaultPlan::default()
+        };
+        let (s, events, _) = fly(plan, TestFeed::lasting(20.0));
+        assert!(
+            states(&events).contains(&(S::Fault, Some(StopReason::AcksMissing))),
+            "{events:?}"
+        );
+        assert_eq!(s.end, LoopEnd::Fault);
+        assert!(s.seat.unacked > 0);
+    }
+
+    #[test]
+    fn a_drive_fault_is_a_fault_that_parks() {
+        let plan = FaultPlan {
+            drive_fault_after_s: Some(5.0),
+            ..FaultPlan::default()
+        };
+        let (s, events, seat) = fly(plan, TestFeed::lasting(20.0));
+        assert!(
+            states(&events)
+                .contains(&(S::Fault, Some(StopReason::ControllerFault(faults::DRIVE_1)))),
+            "{events:?}"
+        );
+        assert_eq!(s.end, LoopEnd::Fault);
+        assert_eq!(
+            seat.link().inner().port().model().mode(),
+            ControllerMode::Faulted
+        );
+    }
+
+    #[test]
+    fn the_clock_going_backwards_faults_and_a_jump_forward_is_one_missed_deadline() {
+        for (by, expect_fault) in [(-1.0, true), (1.0, false)] {
+            let inner = SimulatedClock::starting_at(0.0);
+            let mut seat = new_seat(new_link(FaultPlan::default(), inner.shared()));
+            let mut clock = JumpingClock {
+                inner,
+                period: cabinet().cueing.period_s,
+                at_s: 5.0,
+                by_s: by,
+            };
+            let (s, events) = fly_with(&mut clock, &mut seat, &mut TestFeed::lasting(10.0));
+            check_wire(seat.link().inner().port().received());
+            if expect_fault {
+                assert!(
+                    states(&events).contains(&(S::Fault, Some(StopReason::ClockBackwards))),
+                    "{events:?}"
+                );
+                assert_eq!(s.end, LoopEnd::Fault);
+            } else {
+                assert_eq!(s.end, LoopEnd::Parked, "{events:?}");
+                assert_eq!(s.missed_deadlines, 1);
+            }
+        }
+    }
+
+    /// A second session on the same controller a second after the first
+    /// ended: the controller's watchdog has parked the seat and latched
+    /// WATCHDOG; the start clears it (seat parked at rest) and engages.
+    #[test]
+    fn a_second_run_clears_the_watchdog_fault_of_the_first_and_engages() {
+        let mut clock = SimulatedClock::starting_at(0.0);
+        let mut seat = new_seat(new_link(FaultPlan::default(), clock.shared()));
+        let (first, _) = fly_with(&mut clock, &mut seat, &mut TestFeed::lasting(5.0));
+        assert_eq!(first.end, LoopEnd::Parked);
+        let port = seat.into_link().into_inner().into_port();
+        let t = clock.now_s() + 1.0;
+        clock.set(t);
+        let mut seat = new_seat(DirectLink::new(XmotionLink::new(port), cabinet().axes));
+        let (second, events) = fly_with(&mut clock, &mut seat, &mut TestFeed::lasting(5.0));
+        let port = seat.link().inner().port();
+        assert!(
+            port.notices()
+                .any(|n| matches!(n, bridge::servo::sim::SimNotice::WatchdogParked { .. })),
+            "the first session's end tripped the watchdog"
+        );
+        assert_eq!(second.end, LoopEnd::Parked, "{events:?}");
+        assert!(states(&events).iter().any(|x| x.0 == S::Running));
+        // CLEAR_FAULT went out while parked, before any ENABLE.
+        let frames = port.received();
+        let first_enable = frames
+            .iter()
+            .position(|(t0, f)| *t0 > t && f.flags & flags::ENABLE != 0)
+            .unwrap();
+        assert!(frames[..first_enable]
+            .iter()
+            .any(|(t0, f)| *t0 > t && f.flags == flags::CLEAR_FAULT));
+        check_wire(frames);
+    }
+
+    /// A latched drive fault is not the host's to clear: the next start
+    /// refuses, says why, and never enables the drives.
+    #[test]
+    fn a_latched_drive_fault_refuses_the_next_start() {
+        let mut clock = SimulatedClock::starting_at(0.0);
+        let plan = FaultPlan {
+            drive_fault_after_s: Some(3.0),
+            ..FaultPlan::default()
+        };
+        let mut seat = new_seat(new_link(plan, clock.shared()));
+        let (first, _) = fly_with(&mut clock, &mut seat, &mut TestFeed::lasting(10.0));
+        assert_eq!(first.end, LoopEnd::Fault);
+        let port = seat.into_link().into_inner().into_port();
+        let t = clock.now_s() + 1.0;
+        clock.set(t);
+        let mut seat = new_seat(DirectLink::new(XmotionLink::new(port), cabinet().axes));
+        let (second, events) = fly_with(&mut clock, &mut seat, &mut TestFeed::lasting(10.0));
+        assert_eq!(
+            second.end,
+            LoopEnd::NeverEngaged(EngageError::ControllerFaults {
+                bits: faults::DRIVE_1
+            }),
+            "{events:?}"
+        );
+        assert!(states(&events).is_empty(), "{events:?}");
+        let frames = seat.link().inner().port().received();
+        assert!(frames
+            .iter()
+            .filter(|(t0, _)| *t0 > t)
+            .all(|(_, f)| f.flags & flags::ENABLE == 0));
+    }
+
+    /// A controller whose answers come 200 ms late never lets the seat
+    /// engage: the start gives up after the window and says why.
+    #[test]
+    fn late_answers_refuse_the_start_with_the_reason() {
+        let plan = FaultPlan {
+            delay_s: 0.2,
+            ..FaultPlan::default()
+        };
+        let (s, events, seat) = fly(plan, TestFeed::lasting(20.0));
+        match s.end {
+            LoopEnd::NeverEngaged(EngageError::Refused { unacked, .. }) => {
+                assert!(unacked > ServoConfig::default().max_unacked, "{unacked}")
+            }
+            e => panic!("{e:?} {events:?}"),
+        }
+        assert!(seat
+            .link()
+            .inner()
+            .port()
+            .received()
+            .iter()
+            .all(|(_, f)| f.flags & flags::ENABLE == 0));
+    }
+}

@@ -217,6 +217,16 @@ impl<S: ServoLink> DirectLink<S> {
     pub fn inner(&self) -> &S {
         &self.link
     }
+
+    /// The link itself, mutably.
+    pub fn inner_mut(&mut self) -> &mut S {
+        &mut self.link
+    }
+
+    /// The link, giving this up.
+    pub fn into_inner(self) -> S {
+        self.link
+    }
 }
 
 impl<S: ServoLink> LoopLink for DirectLink<S> {
@@ -353,12 +363,20 @@ pub enum EngageError {
         errors: u64,
     },
     /// The supervisor kept refusing for the whole window.
-    #[error("the supervisor refused to engage for {window_s} s: {}", refusal_text(*.refusal))]
+    #[error(
+        "the supervisor refused to engage for {window_s} s: {} ({unacked} commands \
+         unacknowledged, {errors} link errors)",
+        refusal_text(*.refusal)
+    )]
     Refused {
         /// The window, s.
         window_s: f64,
         /// The last refusal.
         refusal: Refusal,
+        /// Commands unacknowledged at the end of the window, frames.
+        unacked: u32,
+        /// Link errors seen, errors.
+        errors: u64,
     },
     /// The controller still reported its watchdog fault while its seat was
     /// not yet parked at rest, for the whole window.
@@ -432,6 +450,11 @@ impl<L: LoopLink> Seat<L> {
     /// The link.
     pub fn link(&self) -> &L {
         &self.link
+    }
+
+    /// The link, giving the seat up.
+    pub fn into_link(self) -> L {
+        self.link
     }
 
     /// What the seat has seen so far.
@@ -567,6 +590,8 @@ impl<L: LoopLink> Seat<L> {
             _ => EngageError::Refused {
                 window_s,
                 refusal: s.refusal.unwrap_or(Refusal::LinkUnhealthy),
+                unacked: s.unacked,
+                errors: s.link_errors,
             },
         }
     }
@@ -824,6 +849,9 @@ fn command_from_feed<L: LoopLink>(
     now_s: f64,
 ) -> ([f64; 3], f64) {
     match st.latest {
+        // Non-finite vehicle data reaches the supervisor as such (it washes
+        // out), whatever the controller would make of it.
+        Some((stamp, v)) if !v.is_finite() => ([f64::NAN; 3], stamp),
         Some((stamp, v)) => {
             let c = controller.tick(now_s, &motion_input(&v)).cmd;
             ([c.p1, c.p2, c.turntable], stamp)

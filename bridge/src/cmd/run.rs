@@ -350,7 +350,9 @@ fn closing_lines(s: &RunSummary, servo: &ServoConfig) -> Vec<String> {
             }
         ));
     }
-    lines.push(if s.park_confirmed {
+    lines.push(if s.never_engaged.is_some() {
+        "the seat never engaged: nothing moved it from where it was".into()
+    } else if s.park_confirmed {
         "park confirmed by the controller".into()
     } else {
         format!("park NOT confirmed: {}", why_unconfirmed(s, servo))

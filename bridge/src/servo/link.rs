@@ -174,6 +174,11 @@ impl<P: Read + Write> XmotionLink<P> {
         &self.port
     }
 
+    /// The port, giving the link up (a new session starts a new link).
+    pub fn into_port(self) -> P {
+        self.port
+    }
+
     /// The newest acknowledged sequence number, if any.
     pub fn latest_ack(&self) -> Option<u16> {
         self.last_acked

@@ -702,6 +702,9 @@ pub struct VirtualPort {
     core: SimCore,
     time: SharedTime,
     notices: Vec<SimNotice>,
+    record: bool,
+    received: Vec<(f64, CommandFrame)>,
+    decoder: protocol::Decoder,
 }
 
 impl VirtualPort {
@@ -711,7 +714,21 @@ impl VirtualPort {
             core: SimCore::new(model, plan),
             time,
             notices: Vec::new(),
+            record: false,
+            received: Vec::new(),
+            decoder: protocol::Decoder::new(),
         }
+    }
+
+    /// Keeps every command frame decoded from the wire, with its time (for
+    /// tests; off by default, since it grows with the run).
+    pub fn record_frames(&mut self, on: bool) {
+        self.record = on;
+    }
+
+    /// The command frames decoded from the wire so far (when recording).
+    pub fn received(&self) -> &[(f64, CommandFrame)] {
+        &self.received
     }
 
     /// The controller model, as it is now.
@@ -756,6 +773,13 @@ impl Read for VirtualPort {
 impl Write for VirtualPort {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let now = self.advance();
+        if self.record {
+            for &b in buf {
+                if let Some(Ok(Frame::Command(c))) = self.decoder.push(b) {
+                    self.received.push((now, c));
+                }
+            }
+        }
         self.core.receive(now, buf);
         Ok(buf.len())
     }
