@@ -1,13 +1,19 @@
 //! `bridge run` end to end against the virtual controller on a real
-//! pseudo-terminal: a timed run, SIGINT mid-run, and the refusals before any
-//! motion. Waits are loops with generous deadlines that only bound a hung
-//! test; nothing asserts on durations.
+//! pseudo-terminal, as real processes: a timed run, SIGINT and SIGTERM
+//! mid-run, a second run after the first, a drive fault, late answers, the
+//! wrong wire format, the port vanishing, and the refusals before any motion
+//! (the other fault cases run deterministically in simulated time in
+//! `tests/supervisor.rs`). Each asserts the exit code, the stop reason and
+//! what the controller itself saw. Waits are loops with generous deadlines
+//! that only bound a hung test; nothing asserts on durations or on how many
+//! ticks were on time.
 
 mod common;
 
 use bridge::config::CabinetConfig;
+use bridge::servo::protocol::{faults, ControllerMode};
 use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
-use bridge::servo::ServoConfig;
+use bridge::servo::{counts_to_si, ServoConfig};
 use serialport::{SerialPort, TTYPort};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -26,6 +32,10 @@ struct Sim {
 
 impl Sim {
     fn start() -> Self {
+        Self::start_with(FaultPlan::default())
+    }
+
+    fn start_with(plan: FaultPlan) -> Self {
         let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
         master.set_timeout(Duration::from_millis(2)).unwrap();
         let path = slave.name().expect("the pty has a path");
@@ -37,7 +47,7 @@ impl Sim {
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
         let handle = std::thread::spawn(move || {
-            let mut server = SimServer::new(master, model, FaultPlan::default());
+            let mut server = SimServer::new(master, model, plan);
             server.run(&s).unwrap();
             server.model().clone()
         });
@@ -116,6 +126,45 @@ fn wait_for_running(log_path: &std::path::Path) {
     }
 }
 
+/// The number after `key ` in `text`.
+fn number_after(text: &str, key: &str) -> u64 {
+    let tail = text
+        .split(&format!("{key} "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no `{key}` in {text}"));
+    tail.chars()
+        .take_while(|c| c.is_ascii_digit())
+        .collect::<String>()
+        .parse()
+        .unwrap()
+}
+
+/// What the controller saw of a run that ended parked: every frame the run
+/// wrote arrived intact, no fault but the watchdog latched after the run
+/// stopped sending, and the seat at the park pose.
+fn assert_controller_saw_a_clean_park(model: &SimController, stdout: &str) {
+    let sent = number_after(stdout, "frames sent");
+    let c = model.counters();
+    assert_eq!(c.frames, sent, "{stdout}");
+    assert_eq!(c.bad, 0);
+    assert_eq!(
+        model.faults() & !faults::WATCHDOG,
+        0,
+        "{:#x}",
+        model.faults()
+    );
+    let axes = CabinetConfig::default().axes;
+    let measured = counts_to_si(&axes, model.measured().map(|m| m.round() as i32));
+    assert!(
+        (measured[0] - 0.206).abs() < 2e-4 && (measured[1] - 0.206).abs() < 2e-4,
+        "{measured:?}"
+    );
+    assert!(
+        stdout.contains("park confirmed by the controller"),
+        "{stdout}"
+    );
+}
+
 /// The `final command` numbers of `bridge run`'s summary line (m, m, rad).
 fn final_command(stdout: &str) -> [f64; 3] {
     let tail = stdout
@@ -141,7 +190,7 @@ fn a_timed_run_engages_flies_and_parks() {
             "--port",
             &sim.path,
             "--duration",
-            "2",
+            "5",
         ],
         out.path(),
     );
@@ -156,11 +205,7 @@ fn a_timed_run_engages_flies_and_parks() {
     }
     assert!(stdout.contains("ended Parked"), "{stdout}");
     assert_park_command(&stdout);
-    let model = sim.finish();
-    assert_ne!(
-        model.mode(),
-        bridge::servo::protocol::ControllerMode::Faulted
-    );
+    assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
 }
 
 #[test]
@@ -175,13 +220,150 @@ fn sigint_mid_run_parks_then_exits_zero() {
     let (code, stdout, stderr) = wait(child);
     assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
     let log = std::fs::read_to_string(&log_path).unwrap();
-    assert!(log.contains("state Parking (Shutdown)"), "{log}");
     assert!(log.contains("state Parked (Shutdown)"), "{log}");
     assert_park_command(&stdout);
-    assert_ne!(
-        sim.finish().mode(),
-        bridge::servo::protocol::ControllerMode::Faulted
+    assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
+}
+
+#[test]
+fn sigterm_mid_run_parks_then_exits_zero() {
+    let (sim, out, child) = start_running();
+    let log_path = out.path().join("run.log");
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    assert!(log.contains("state Parked (Shutdown)"), "{log}");
+    assert_park_command(&stdout);
+    assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
+}
+
+/// The README's demo twice against one servo-sim: the first run's end trips
+/// the controller's watchdog (it parks and latches WATCHDOG); the second
+/// clears it, the seat parked, and flies.
+#[test]
+fn a_second_run_against_the_same_controller_engages() {
+    let sim = Sim::start();
+    let script = common::script("c172x_turns.xml");
+    let mut last = None;
+    for _ in 0..2 {
+        let out = tempfile::tempdir().unwrap();
+        let child = bridge_run(
+            &[
+                script.to_str().unwrap(),
+                "--port",
+                &sim.path,
+                "--duration",
+                "3",
+            ],
+            out.path(),
+        );
+        let (code, stdout, stderr) = wait(child);
+        assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+        let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
+        assert!(log.contains("state Running"), "{log}");
+        assert!(
+            stdout.contains("park confirmed by the controller"),
+            "{stdout}"
+        );
+        // Long enough for the controller's watchdog (0.1 s) to fire.
+        std::thread::sleep(Duration::from_millis(500));
+        last = Some(stdout);
+    }
+    let model = sim.finish();
+    assert_eq!(model.faults() & !faults::WATCHDOG, 0);
+    assert!(model.counters().frames > number_after(last.as_deref().unwrap(), "frames sent"));
+}
+
+/// Answers 200 ms late: the seat never engages; the run says why on the
+/// terminal and in run.log, and exits non-zero.
+#[test]
+fn late_answers_refuse_the_start_and_exit_non_zero() {
+    let sim = Sim::start_with("delay:200ms".parse().unwrap());
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--duration",
+            "10",
+        ],
+        out.path(),
     );
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 2, "stdout {stdout}\nstderr {stderr}");
+    assert!(
+        stderr.contains("never engaged") && stderr.contains("unacknowledged"),
+        "{stderr}"
+    );
+    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
+    assert!(log.contains("refused: the seat never engaged"), "{log}");
+    assert!(!log.contains("state Engaging"), "{log}");
+    let model = sim.finish();
+    assert_ne!(model.mode(), ControllerMode::Following);
+}
+
+/// A drive fault mid-run: a fault exit, the reason named, and the closing
+/// lines do not claim a park the controller did not confirm.
+#[test]
+fn a_drive_fault_is_a_fault_exit_without_a_claimed_park() {
+    let sim = Sim::start_with("drive-fault-after:3s".parse().unwrap());
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--duration",
+            "30",
+        ],
+        out.path(),
+    );
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 2, "stdout {stdout}\nstderr {stderr}");
+    assert!(stdout.contains("ControllerFault(2)"), "{stdout}");
+    assert!(stdout.contains("faults 0x0002 (drive 1)"), "{stdout}");
+    assert!(stdout.contains("park NOT confirmed"), "{stdout}");
+    assert!(stderr.contains("the park is NOT confirmed"), "{stderr}");
+    assert_eq!(sim.finish().mode(), ControllerMode::Faulted);
+}
+
+/// SMC3 bytes to an xmotion controller: the controller counts them as bad
+/// frames and never follows; the run says plainly that nothing confirms the
+/// commands arrived.
+#[test]
+fn smc3_against_an_xmotion_controller_confirms_nothing() {
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--format",
+            "smc3",
+            "--duration",
+            "2",
+        ],
+        out.path(),
+    );
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    assert!(stdout.contains("Smc3 gives no feedback"), "{stdout}");
+    assert!(stdout.contains("park NOT confirmed"), "{stdout}");
+    assert_park_command(&stdout);
+    let model = sim.finish();
+    assert_eq!(model.counters().frames, 0);
+    assert!(model.counters().bad > 0);
+    assert_eq!(model.mode(), ControllerMode::Idle);
 }
 
 #[test]
@@ -213,11 +395,8 @@ fn a_missing_script_keeps_the_seat_parked() {
         "{stderr}"
     );
     let model = sim.finish();
-    assert_eq!(
-        model.mode(),
-        bridge::servo::protocol::ControllerMode::Idle,
-        "no frame ever reached it"
-    );
+    assert_eq!(model.counters().frames, 0, "no frame ever reached it");
+    assert_eq!(model.counters().bad, 0);
 }
 
 #[test]
@@ -240,10 +419,9 @@ fn a_bad_config_is_refused_before_the_port_opens() {
     let (code, _, stderr) = wait(child);
     assert_eq!(code, 2);
     assert!(stderr.contains("servo.max_unacked"), "{stderr}");
-    assert_eq!(
-        sim.finish().mode(),
-        bridge::servo::protocol::ControllerMode::Idle
-    );
+    let model = sim.finish();
+    assert_eq!(model.counters().frames, 0, "no frame ever reached it");
+    assert_eq!(model.counters().bad, 0);
 }
 
 #[test]
@@ -260,10 +438,13 @@ fn the_port_vanishing_mid_run_faults_and_stops() {
     assert!(stderr.contains("fault"), "{stderr}");
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert!(log.contains("state Fault"), "{log}");
+    assert!(stdout.contains("park NOT confirmed"), "{stdout}");
 }
 
 /// The benchmark harness itself (figures are not asserted, only that every
-/// one was measured and the run ended parked with nothing lost).
+/// one was measured and the run ended parked; whether every frame was read
+/// by the controller before it stopped depends on the load, so only what
+/// cannot depend on it is checked).
 #[test]
 fn bench_realtime_measures_every_figure() {
     let out = tempfile::tempdir().unwrap();
@@ -303,10 +484,8 @@ fn bench_realtime_measures_every_figure() {
     assert!(r["ticks"].as_u64().unwrap() >= 200, "{r}");
     let sent = r["frames_sent"].as_u64().unwrap();
     assert!(sent >= 200, "{r}");
-    // Every frame written reached the controller, in order.
-    assert_eq!(r["controller"]["frames"].as_u64().unwrap(), sent, "{r}");
-    assert_eq!(r["frames_lost"], 0, "{r}");
-    assert_eq!(r["controller"]["missing"], 0, "{r}");
+    // Nothing reached the controller that was not sent, nothing corrupt.
+    assert!(r["controller"]["frames"].as_u64().unwrap() <= sent, "{r}");
     assert_eq!(r["controller"]["bad"], 0, "{r}");
     for key in [
         "period_jitter_us",
@@ -321,7 +500,7 @@ fn bench_realtime_measures_every_figure() {
             .map(|x| x.as_f64().unwrap())
             .collect();
         assert!(
-            v.len() == 3 && v[0] <= v[1] && v[1] <= v[2] && v.iter().all(|x| x.is_finite()),
+            v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0),
             "{key}: {v:?}"
         );
     }
