@@ -462,6 +462,8 @@ impl Feed for ChannelFeed<'_> {
     }
 }
 
+/// Steps JSBSim so that sim time follows the wall clock, pushing each
+/// sample stamped with its wall time.
 fn dynamics_loop(
     fdm: &mut Fdm,
     start: Instant,
@@ -493,9 +495,6 @@ fn dynamics_loop(
     done.store(true, Ordering::Relaxed);
     result
 }
-
-/// A command for the servo thread, with the wall time of the vehicle sample
-/// it was first built from (for the feed-to-wire latency).
 
 /// A command for the servo thread, with the loop-clock times of its tick's
 /// start and of the vehicle sample it was first built from (for the
