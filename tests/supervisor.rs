@@ -973,3 +973,41 @@ mod in_the_loop {
             .all(|(_, f)| f.flags & flags::ENABLE == 0));
     }
 }
+
+/// `bridge fly` runs every tick through the supervisor and the virtual
+/// controller, engaged before the first tick: on a scripted flight every
+/// recorded tick is Running and unchanged by the supervisor, so the report
+/// scores exactly what the supervisor let through.
+#[test]
+fn a_flight_is_scored_on_what_the_supervisor_let_through() {
+    use bridge::flight::FlyOptions;
+    use bridge::pipeline::{run, PipelineOptions};
+    use cueing::Algorithm;
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/c172x_doublets.xml");
+    let out = tempfile::tempdir().unwrap();
+    let opts = PipelineOptions {
+        fly: FlyOptions::new(script, out.path()),
+        cabinet: CabinetConfig::default(),
+        algorithms: vec![Algorithm::Roma, Algorithm::Clwf],
+    };
+    let r = run(&opts, |_| {}).unwrap();
+    assert!(!r.ticks.is_empty());
+    for t in &r.ticks {
+        assert_eq!(
+            t.seat.state,
+            S::Running,
+            "tick {} {:?}",
+            t.out.k,
+            t.algorithm
+        );
+        assert!(!t.seat.limited, "tick {} {:?}", t.out.k, t.algorithm);
+    }
+    let csv = std::fs::read_to_string(out.path().join("ticks.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with(",supervisor_state,supervisor_limited"),
+        "{header}"
+    );
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",running,0")));
+}

@@ -307,6 +307,7 @@ impl SimController {
             self.park_move = Some(m);
         }
         let mut done = true;
+        let k = 1.0 - (-dt / self.cfg.lag_s.max(1e-6)).exp();
         for i in 0..3 {
             let goal = match (self.mode, &mut self.park_move) {
                 (ControllerMode::Following, _) => self.target[i],
@@ -316,7 +317,6 @@ impl SimController {
             };
             self.setpoint[i] = self.axes[i].step(goal);
             self.velocity[i] = self.axes[i].velocity();
-            let k = 1.0 - (-dt / self.cfg.lag_s.max(1e-6)).exp();
             self.measured[i] += (self.setpoint[i] - self.measured[i]) * k;
             done &=
                 (self.setpoint[i] - self.cfg.park[i]).abs() < 1e-6 && self.velocity[i].abs() < 1e-6;
