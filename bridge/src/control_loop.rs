@@ -546,8 +546,10 @@ impl<L: LoopLink> Seat<L> {
     /// refuse with the reason.
     pub fn start_step(&self) -> Result<Option<OperatorCommand>, EngageError> {
         let Some(c) = self.stats.controller else {
-            // No status yet (or a format without any): the supervisor judges.
-            return Ok(Some(OperatorCommand::Engage));
+            // A format without status: the supervisor judges. One with
+            // status: wait for the controller's first word (the engage
+            // window bounds the wait).
+            return Ok((!self.stats.acks_expected).then_some(OperatorCommand::Engage));
         };
         if c.faults == 0 {
             return Ok(Some(OperatorCommand::Engage));

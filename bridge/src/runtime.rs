@@ -200,7 +200,12 @@ pub fn run(
         ChannelLink {
             commands: cmd_tx,
             news: health_rx,
-            last: LinkHealth::default(),
+            // Until the servo thread's first news: whether this format
+            // answers (so nothing engages before the controller's first word).
+            last: LinkHealth {
+                acks_expected: options.servo.format == crate::servo::ServoFormat::Xmotion,
+                ..LinkHealth::default()
+            },
         },
     )?;
 
