@@ -684,6 +684,7 @@ mod tests {
                     segment,
                     algorithm: a,
                     compute_ns: 100,
+                    seat: Default::default(),
                 });
             }
         }
