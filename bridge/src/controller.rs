@@ -7,10 +7,11 @@
 //! threads and clocks around it.
 
 use crate::config::{CabinetConfig, ConfigError};
+use crate::mpc::Planner;
 use cueing::frames::{EulerPose, MotionInput};
 use cueing::kinematics::{BaseAngles, MotorCommand, X360};
 use cueing::limiter::AxisLimiter;
-use cueing::{Algorithm, Cueing, CueingOutput};
+use cueing::{Algorithm, CueingOutput};
 
 /// What one control tick produced.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -46,7 +47,7 @@ pub struct TickOut {
 /// One algorithm's chain from vehicle reference to motor commands.
 #[derive(Debug, Clone)]
 pub struct Controller {
-    cueing: Cueing,
+    cueing: Planner,
     seat: X360,
     limiters: [AxisLimiter; 3],
     config: CabinetConfig,
@@ -64,7 +65,7 @@ impl Controller {
         config.validate()?;
         let mut params = config.cueing;
         params.algorithm = algorithm;
-        let cueing = Cueing::new(params).map_err(|e| ConfigError::Invalid {
+        let cueing = Planner::new(params).map_err(|e| ConfigError::Invalid {
             field: "cueing".into(),
             value: f64::NAN,
             limit: e.to_string(),
@@ -144,9 +145,23 @@ impl Controller {
         best.0
     }
 
+    /// Inputs after the current one that [`Controller::tick_ahead`] looks
+    /// at (the oracle MPC's horizon), ticks; 0 for the causal algorithms.
+    pub fn lookahead(&self) -> usize {
+        self.cueing.lookahead()
+    }
+
     /// Runs one control tick at time `t_s` on a platform-frame reference.
     pub fn tick(&mut self, t_s: f64, input: &MotionInput) -> TickOut {
-        let cue = self.cueing.step(input, &self.seat);
+        self.tick_ahead(t_s, std::slice::from_ref(input))
+    }
+
+    /// Runs one control tick at time `t_s`: `window[0]` is this tick's
+    /// platform-frame reference, `window[1..]` the next ticks' (only the
+    /// oracle MPC reads them).
+    pub fn tick_ahead(&mut self, t_s: f64, window: &[MotionInput]) -> TickOut {
+        let input = &window[0];
+        let cue = self.cueing.step(window, &self.seat);
         // The cueing's pose with the sines and cosines its step computed.
         let (target, ik_failed) = match self.seat.inverse_at(&self.cueing.pose_angles()) {
             Ok(m) => {

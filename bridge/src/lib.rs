@@ -6,6 +6,7 @@ pub mod controller;
 pub mod fdm;
 pub mod flight;
 pub mod logging;
+pub mod mpc;
 pub mod pipeline;
 pub mod plot;
 pub mod report;

@@ -219,10 +219,26 @@ pub fn motion_input(s: &VehicleSample) -> MotionInput {
 }
 
 /// The controllers of one run, one per algorithm, fed tick by tick.
+///
+/// When a controller looks ahead (the oracle MPC, docs/design.md §8), every
+/// controller runs `L` ticks behind the resampler, `L` the largest
+/// lookahead, and gets the window of this tick's input and the next `L`;
+/// at the end of the stream ([`CueingRun::finish`]) the windows shorten
+/// (the planner holds the last input). Every controller gets the same
+/// inputs at the same ticks as without the delay, so the causal ones'
+/// records are unchanged.
 #[derive(Debug, Clone)]
 pub struct CueingRun {
     controllers: Vec<Controller>,
     resampler: Resampler,
+    /// Largest lookahead of the controllers, ticks.
+    lookahead: usize,
+    /// Resampled inputs not yet run (from `head` on).
+    inputs: Vec<MotionInput>,
+    /// Their tick times (s) and segments.
+    meta: Vec<(f64, u32)>,
+    /// Index of the next input to run.
+    head: usize,
 }
 
 impl CueingRun {
@@ -232,31 +248,100 @@ impl CueingRun {
             .iter()
             .map(|a| Controller::new(cabinet, *a))
             .collect::<Result<Vec<_>, _>>()?;
+        let lookahead = controllers.iter().map(|c| c.lookahead()).max().unwrap_or(0);
+        // Room for the window and as many again: compacting every
+        // `lookahead + 1` ticks keeps the pushes within the capacity.
+        let cap = 2 * (lookahead + 1) + 1;
         Ok(Self {
             resampler: Resampler::new(cabinet.cueing.period_s),
             controllers,
+            lookahead,
+            inputs: Vec::with_capacity(cap),
+            meta: Vec::with_capacity(cap),
+            head: 0,
         })
     }
 
+    /// Largest lookahead of the controllers, ticks (how far the records lag
+    /// the samples).
+    pub fn lookahead(&self) -> usize {
+        self.lookahead
+    }
+
     /// Feeds one vehicle sample; calls `emit` with every tick record (for
-    /// each completed tick, one per algorithm, in the order given).
+    /// each tick that can run, one per algorithm, in the order given).
     #[inline]
     pub fn push(&mut self, s: &VehicleSample, mut emit: impl FnMut(TickRecord)) {
-        let controllers = &mut self.controllers;
-        self.resampler.push(s, |_, t, at| {
-            let input = motion_input(at);
-            for c in controllers.iter_mut() {
-                let started = Instant::now();
-                let out = c.tick(t, &input);
-                let ns = started.elapsed().as_nanos() as u64;
-                emit(TickRecord {
-                    out,
-                    segment: at.segment,
-                    algorithm: c.algorithm(),
-                    compute_ns: ns,
-                });
+        let Self {
+            controllers,
+            resampler,
+            lookahead,
+            inputs,
+            meta,
+            head,
+        } = self;
+        resampler.push(s, |_, t, at| {
+            inputs.push(motion_input(at));
+            meta.push((t, at.segment));
+            while *head + *lookahead < inputs.len() {
+                run_tick(controllers, inputs, meta, head, &mut emit);
             }
         });
+    }
+
+    /// Runs the ticks still waiting for their lookahead (at the end of the
+    /// stream), each with the inputs there are.
+    pub fn finish(&mut self, mut emit: impl FnMut(TickRecord)) {
+        while self.head < self.inputs.len() {
+            run_tick(
+                &mut self.controllers,
+                &mut self.inputs,
+                &mut self.meta,
+                &mut self.head,
+                &mut emit,
+            );
+        }
+    }
+}
+
+/// Runs every controller on the input at `head` with the window after it,
+/// then drops what no later window needs.
+#[inline]
+fn run_tick(
+    controllers: &mut [Controller],
+    inputs: &mut Vec<MotionInput>,
+    meta: &mut Vec<(f64, u32)>,
+    head: &mut usize,
+    emit: &mut impl FnMut(TickRecord),
+) {
+    let (t, segment) = meta[*head];
+    for c in controllers.iter_mut() {
+        let end = (*head + 1 + c.lookahead()).min(inputs.len());
+        let window = &inputs[*head..end];
+        let started = Instant::now();
+        let out = c.tick_ahead(t, window);
+        let ns = started.elapsed().as_nanos() as u64;
+        emit(TickRecord {
+            out,
+            segment,
+            algorithm: c.algorithm(),
+            compute_ns: ns,
+        });
+    }
+    *head += 1;
+    // Compact once the spent prefix is as long as a window (no allocation:
+    // the length never exceeds the capacity reserved).
+    if *head > 0 && *head == inputs.len() {
+        inputs.clear();
+        meta.clear();
+        *head = 0;
+    } else if *head > inputs.capacity() / 2 {
+        inputs.copy_within(*head.., 0);
+        meta.copy_within(*head.., 0);
+        let n = inputs.len() - *head;
+        inputs.truncate(n);
+        meta.truncate(n);
+        *head = 0;
     }
 }
 
@@ -522,6 +607,15 @@ fn cueing_loop(
             return;
         }
     }
+    // The ticks still waiting for their lookahead.
+    cueing.finish(|r| {
+        if out.as_mut().is_some_and(|b| b.push(r)) {
+            out = out
+                .take()
+                .and_then(|b| to_output.send(ToOutput::Ticks(b)).ok())
+                .and_then(|()| empty.recv().ok());
+        }
+    });
     if let Some(b) = out.filter(|b| !b.is_empty()) {
         let _ = to_output.send(ToOutput::Ticks(b));
     }
@@ -598,16 +692,18 @@ pub fn run_trace(
     let mut w = TicksCsvWriter::new(BufWriter::with_capacity(1 << 16, file)).map_err(io)?;
     let mut ticks = Vec::new();
     let mut err = None;
-    for s in samples {
-        cueing.push(s, |r| {
-            if err.is_none() {
-                if let Err(e) = w.write(&r) {
-                    err = Some(e);
-                }
+    let mut record = |r: TickRecord| {
+        if err.is_none() {
+            if let Err(e) = w.write(&r) {
+                err = Some(e);
             }
-            ticks.push(r);
-        });
+        }
+        ticks.push(r);
+    };
+    for s in samples {
+        cueing.push(s, &mut record);
     }
+    cueing.finish(&mut record);
     if let Some(e) = err {
         return Err(io(e));
     }

@@ -7,7 +7,7 @@
 //!
 //! | columns | meaning |
 //! |---|---|
-//! | `k`, `t_s`, `segment`, `algorithm` | tick index, time (s), flight segment, `roma` or `clwf` |
+//! | `k`, `t_s`, `segment`, `algorithm` | tick index, time (s), flight segment, `roma`, `clwf`, `mpc` or `mpc-oracle` |
 //! | `ax_ref_mps2 ay_ref_mps2 az_ref_mps2` | reference specific force at the head |
 //! | `wx_ref_radps wy_ref_radps wz_ref_radps` | reference body angular velocity |
 //! | `ax_demand_mps2 ay_demand_mps2` | scaled, high-passed onset demand `â_hp` |
@@ -59,6 +59,8 @@ pub fn algorithm_name(a: Algorithm) -> &'static str {
     match a {
         Algorithm::Roma => "roma",
         Algorithm::Clwf => "clwf",
+        Algorithm::Mpc => "mpc",
+        Algorithm::MpcOracle => "mpc-oracle",
     }
 }
 

@@ -49,6 +49,11 @@ pub enum Algorithm {
     /// The full chain of the dissertation's Fig. 8: CLWF, YWF, ROMA, AWF.
     #[default]
     Roma,
+    /// The causal MPC baseline (docs/design.md §8; it runs in the bridge,
+    /// not in this crate's stage): the reference held over the horizon.
+    Mpc,
+    /// The oracle MPC: it sees the recorded reference over its horizon.
+    MpcOracle,
 }
 
 /// The onset (high-frequency specific force) channel, shared by x and y.

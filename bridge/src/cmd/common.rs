@@ -34,8 +34,14 @@ pub enum CueingChoice {
     Roma,
     /// The classical washout alone, limited to the workspace.
     Clwf,
-    /// Both side by side on the same flight.
+    /// ROMA and CLWF side by side on the same flight.
     Both,
+    /// Every algorithm side by side: ROMA, CLWF, the MPC and the oracle MPC.
+    All,
+    /// The causal MPC baseline (the reference held over its horizon).
+    Mpc,
+    /// The oracle MPC (it sees the recorded reference over its horizon).
+    MpcOracle,
 }
 
 impl CueingChoice {
@@ -45,6 +51,14 @@ impl CueingChoice {
             Self::Roma => vec![Algorithm::Roma],
             Self::Clwf => vec![Algorithm::Clwf],
             Self::Both => vec![Algorithm::Roma, Algorithm::Clwf],
+            Self::All => vec![
+                Algorithm::Roma,
+                Algorithm::Clwf,
+                Algorithm::Mpc,
+                Algorithm::MpcOracle,
+            ],
+            Self::Mpc => vec![Algorithm::Mpc],
+            Self::MpcOracle => vec![Algorithm::MpcOracle],
         }
     }
 }
