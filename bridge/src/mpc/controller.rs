@@ -4,10 +4,10 @@
 
 use super::model::{Axis, AxisModel, AxisState, ErrorFilters, HeadMotion};
 use super::qp::{blocks_for_period, AxisLimits, AxisQp, MpcWeights};
-use super::vestibular::PerceptionParams;
 use cueing::bounds::{Interval, Workspace};
 use cueing::frames::{Angle, EulerPose, MotionInput, PoseAngles, Vec3, G0};
 use cueing::params::{Algorithm, CueingParams, ParamError};
+use cueing::perception::PerceptionParams;
 use cueing::roma::{solve, AxisConstraints, KktCase};
 use cueing::stage::AxisDiagnostics;
 use cueing::{Cueing, CueingOutput};
@@ -69,15 +69,17 @@ impl MpcPlanner {
         let t = params.period_s;
         let per = PerceptionParams::default();
         let lim = &params.limits;
-        let qp = |axis: Axis| {
-            let (l, a) = match axis {
-                Axis::Yaw => (0.0, lim.yaw_accel_rad_s2),
-                Axis::Pitch => (params.head_height_pitch_m, lim.pitch_roll_accel_rad_s2),
-                Axis::Roll => (params.head_height_roll_m, lim.pitch_roll_accel_rad_s2),
-            };
-            AxisQp::new(AxisModel::new(axis, t, l, &per), blocks_for_period(t), w, a)
-        };
-        let qps = Axis::ALL.map(qp);
+        let accel = [
+            lim.yaw_accel_rad_s2,
+            lim.pitch_roll_accel_rad_s2,
+            lim.pitch_roll_accel_rad_s2,
+        ];
+        let [my, mp, mr] = models(&params, &per);
+        let qps = [
+            AxisQp::new(my, blocks_for_period(t), w, accel[0]),
+            AxisQp::new(mp, blocks_for_period(t), w, accel[1]),
+            AxisQp::new(mr, blocks_for_period(t), w, accel[2]),
+        ];
         let filters = [0, 1, 2].map(|i| ErrorFilters::new(qps[i].model()));
         Ok(Self {
             p: params,
@@ -292,6 +294,21 @@ impl MpcPlanner {
     }
 }
 
+/// The three axis models `[yaw, pitch, roll]` of a validated `p` with the
+/// shared perception constants (valid by construction: the defaults, and a
+/// period `validate` accepted).
+fn models(p: &CueingParams, per: &PerceptionParams) -> [AxisModel; 3] {
+    let t = p.period_s;
+    let m = |axis, l| {
+        AxisModel::new(axis, t, l, per).expect("default perception models at a valid period")
+    };
+    [
+        m(Axis::Yaw, 0.0),
+        m(Axis::Pitch, p.head_height_pitch_m),
+        m(Axis::Roll, p.head_height_roll_m),
+    ]
+}
+
 /// The cost of a seat's pose sequence against the references it answered,
 /// by the MPC's own model: `(perceived, objective)`, where `perceived` is
 /// the sum over ticks of the five channels' squared perceived errors over
@@ -301,13 +318,8 @@ impl MpcPlanner {
 /// rest.
 pub fn trajectory_cost(poses: &[EulerPose], refs: &[MotionInput], p: &CueingParams) -> (f64, f64) {
     let t = p.period_s;
-    let per = PerceptionParams::default();
     let w = MpcWeights::default();
-    let models = [
-        AxisModel::new(Axis::Yaw, t, 0.0, &per),
-        AxisModel::new(Axis::Pitch, t, p.head_height_pitch_m, &per),
-        AxisModel::new(Axis::Roll, t, p.head_height_roll_m, &per),
-    ];
+    let models = models(p, &PerceptionParams::default());
     let accel = [
         p.limits.yaw_accel_rad_s2,
         p.limits.pitch_roll_accel_rad_s2,

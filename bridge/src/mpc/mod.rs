@@ -9,7 +9,6 @@
 pub mod controller;
 pub mod model;
 pub mod qp;
-pub mod vestibular;
 
 pub use controller::{AxisPlan, MpcPlanner};
 

@@ -19,8 +19,10 @@
 //! out of the cost. Each channel's perceived error is the vestibular model
 //! (linear) applied to the difference seat − aircraft.
 
-use super::vestibular::{Canal, Otolith, PerceptionParams};
 use cueing::frames::{MotionInput, G0};
+use cueing::perception::{
+    CanalFilter as Canal, OtolithFilter as Otolith, PerceptionError, PerceptionParams,
+};
 
 /// Which rotation axis a model describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +89,7 @@ pub struct AxisModel {
     pub period: f64,
     /// Head height above the pivot `ℓ`, m (yaw: unused).
     pub head_height: f64,
-    /// Specific-force threshold of the channel, m/s² (yaw: unused).
+    /// Specific-force threshold of the channel, m/s² (yaw: z's, unused).
     pub force_threshold: f64,
     /// Angular-velocity threshold of the channel, rad/s.
     pub omega_threshold: f64,
@@ -98,27 +100,25 @@ pub struct AxisModel {
 }
 
 impl AxisModel {
-    /// The model of `axis` at period `t` (s) with head height `l` (m).
-    pub fn new(axis: Axis, t: f64, l: f64, p: &PerceptionParams) -> Self {
-        let (omega_threshold, otolith) = match axis {
-            Axis::Yaw => (p.thresholds.yaw_rad_s, None),
-            Axis::Pitch => (p.thresholds.pitch_rad_s, Some(Otolith::new(&p.otolith, t))),
-            Axis::Roll => (p.thresholds.roll_rad_s, Some(Otolith::new(&p.otolith, t))),
+    /// The model of `axis` at period `t` (s) with head height `l` (m), with
+    /// the shared vestibular models (docs/design.md §7).
+    pub fn new(axis: Axis, t: f64, l: f64, p: &PerceptionParams) -> Result<Self, PerceptionError> {
+        // The perception models index axes as x (roll), y (pitch), z (yaw).
+        // Pitch drives f_x and ω_y, roll f_y and ω_x, yaw ω_z only.
+        let (xyz, force, otolith) = match axis {
+            Axis::Yaw => (2, 2, None),
+            Axis::Pitch => (1, 0, Some(Otolith::new(&p.otolith, t)?)),
+            Axis::Roll => (0, 1, Some(Otolith::new(&p.otolith, t)?)),
         };
-        let tau_l = match axis {
-            Axis::Yaw => p.canal.tau_l_yaw_s,
-            Axis::Pitch => p.canal.tau_l_pitch_s,
-            Axis::Roll => p.canal.tau_l_roll_s,
-        };
-        Self {
+        Ok(Self {
             axis,
             period: t,
             head_height: l,
-            force_threshold: p.thresholds.force_xy_mps2,
-            omega_threshold,
+            force_threshold: p.thresholds.specific_force_mps2[force],
+            omega_threshold: p.thresholds.angular_velocity_rad_s[xyz],
             otolith,
-            canal: Canal::new(&p.canal, tau_l, t),
-        }
+            canal: Canal::new(&p.canal, xyz, t)?,
+        })
     }
 
     /// The head motion of the state `s` reached with acceleration `u`
@@ -181,9 +181,9 @@ impl ErrorFilters {
     /// Starts the filters in steady state on a constant difference.
     pub fn start(&mut self, d: HeadMotion) {
         if let Some(o) = &mut self.otolith {
-            o.reset_steady(d.force);
+            o.start(d.force);
         }
-        self.canal.reset_steady(d.omega);
+        self.canal.start(d.omega);
     }
 
     /// One tick on the difference `d`; returns the perceived errors
@@ -212,7 +212,7 @@ mod tests {
         let l = 0.9;
         let t = 1e-3;
         for (axis, comp) in [(Axis::Pitch, 0usize), (Axis::Roll, 1usize)] {
-            let m = AxisModel::new(axis, t, l, &PerceptionParams::default());
+            let m = AxisModel::new(axis, t, l, &PerceptionParams::default()).unwrap();
             // θ(t) = θ0 + ½·a·t² around t = 0, small angles.
             let (th0, a) = (0.01, 0.5);
             let pose = |x: f64| match axis {
@@ -238,6 +238,54 @@ mod tests {
                 "{axis:?}: linear {} vs exact {}",
                 lin.force,
                 f_seat[comp]
+            );
+        }
+    }
+
+    /// The linearised head motion against the shared exact one
+    /// (`cueing::perception::head_motion`) on a small-angle pose history:
+    /// signs and sizes of `f_x`, `f_y` and the three angular velocities.
+    #[test]
+    fn head_motion_matches_the_shared_exact_model() {
+        let (t, l) = (0.01, 0.9);
+        let per = PerceptionParams::default();
+        let models =
+            [Axis::Yaw, Axis::Pitch, Axis::Roll].map(|a| AxisModel::new(a, t, l, &per).unwrap());
+        // θ_k, θ_(k−1), θ_(k−2) of one axis at a time (the others at
+        // home: the linear model leaves out their couplings, which are
+        // second order).
+        let one = [
+            [0.012, 0.010, 0.0085],
+            [-0.02, -0.0195, -0.0192],
+            [0.015, 0.0149, 0.0150],
+        ];
+        for (i, m) in models.iter().enumerate() {
+            let mut hist = [[0.0; 3]; 3];
+            hist[i] = one[i];
+            let pose = |j: usize| EulerPose::new(hist[0][j], hist[1][j], hist[2][j]);
+            let exact = cueing::perception::head_motion(&pose(0), &pose(1), &pose(2), t, l, l);
+            let [a, b, c] = hist[i];
+            let s = AxisState {
+                theta: a,
+                rate: (a - b) / t,
+            };
+            let h = m.head(&s, (a - 2.0 * b + c) / (t * t));
+            let (f, w) = match m.axis {
+                Axis::Yaw => (0.0, exact.angular_velocity[2]),
+                Axis::Pitch => (exact.specific_force[0], exact.angular_velocity[1]),
+                Axis::Roll => (exact.specific_force[1], exact.angular_velocity[0]),
+            };
+            assert!(
+                (h.force - f).abs() < 0.01 * f.abs().max(0.1),
+                "{:?}: {} vs {f}",
+                m.axis,
+                h.force
+            );
+            assert!(
+                (h.omega - w).abs() < 1e-9,
+                "{:?}: {} vs {w}",
+                m.axis,
+                h.omega
             );
         }
     }
