@@ -272,6 +272,11 @@ impl AxisQp {
         &self.model
     }
 
+    /// Interior-point iterations of the last solve.
+    pub fn iterations(&self) -> u32 {
+        self.solver.info.iterations
+    }
+
     /// Horizon, ticks.
     pub fn horizon(&self) -> usize {
         self.horizon
