@@ -106,6 +106,14 @@ pub struct AxisQp {
     w: MpcWeights,
     /// The acceleration bound the regulariser is normalised by, rad/s².
     accel_bound: f64,
+    /// Cholesky factor `L` of `P` (row-major, lower triangle).
+    chol: Vec<f64>,
+    /// `A` column by column (`m` rows each).
+    a_dense: Vec<f64>,
+    /// The unconstrained optimum, rad/s² per block.
+    x: Vec<f64>,
+    /// Whether the last plan needed the solver (a constraint was active).
+    solved_by_qp: bool,
 }
 
 impl std::fmt::Debug for AxisQp {
@@ -220,6 +228,16 @@ impl AxisQp {
             }
             colptr.push(rowval.len());
         }
+        // The dense P and its Cholesky factor, for the unconstrained optimum.
+        let mut chol = vec![0.0; n * n];
+        for c in 0..n {
+            for r in 0..=c {
+                let v = nzval[colptr[c] + r];
+                chol[r * n + c] = v;
+                chol[c * n + r] = v;
+            }
+        }
+        cholesky(&mut chol, n);
         let p = CscMatrix::new(n, n, colptr, rowval, nzval);
         // A: [θ_end; −θ_end; v_end; −v_end; I; −I], dense.
         let m = 6 * n;
@@ -243,6 +261,7 @@ impl AxisQp {
             }
             colptr.push(rowval.len());
         }
+        let a_dense = nzval.clone();
         let a = CscMatrix::new(m, n, colptr, rowval, nzval);
         let q = vec![0.0; n];
         let b = vec![1.0; m];
@@ -264,6 +283,10 @@ impl AxisQp {
             free_rate_end: vec![0.0; n],
             w: w.clone(),
             accel_bound: accel,
+            chol,
+            a_dense,
+            x: vec![0.0; n],
+            solved_by_qp: false,
         }
     }
 
@@ -272,9 +295,10 @@ impl AxisQp {
         &self.model
     }
 
-    /// Interior-point iterations of the last solve.
-    pub fn iterations(&self) -> u32 {
-        self.solver.info.iterations
+    /// Whether the last [`AxisQp::plan`] needed the solver (a constraint
+    /// was active at the unconstrained optimum).
+    pub fn used_solver(&self) -> bool {
+        self.solved_by_qp
     }
 
     /// Horizon, ticks.
@@ -343,6 +367,27 @@ impl AxisQp {
         if !(self.q.iter().chain(&self.b).all(|x| x.is_finite())) {
             return None;
         }
+        // The unconstrained optimum −P⁻¹q: when it meets every constraint
+        // it is the QP's optimum (convex QP), and the solver is not needed.
+        for (x, q) in self.x.iter_mut().zip(&self.q) {
+            *x = -q;
+        }
+        chol_solve(&self.chol, n, &mut self.x);
+        let rows = 6 * n;
+        let feasible = (0..rows).all(|r| {
+            let ax: f64 = (0..n).map(|c| self.a_dense[c * rows + r] * self.x[c]).sum();
+            ax <= self.b[r]
+        });
+        self.solved_by_qp = !feasible;
+        if feasible {
+            return Some(self.x[0]);
+        }
+        self.solve_qp()
+    }
+
+    /// The solver's answer for the current `q` and `b`: the first block's
+    /// acceleration, rad/s².
+    fn solve_qp(&mut self) -> Option<f64> {
         self.solver.update_q(&self.q).ok()?;
         self.solver.update_b(&self.b).ok()?;
         self.solver.solve();
@@ -357,6 +402,46 @@ impl AxisQp {
     }
 }
 
+/// In-place Cholesky `P = L·Lᵀ` of a dense symmetric positive-definite
+/// `n × n` matrix (row-major); `L` is left in the lower triangle.
+fn cholesky(a: &mut [f64], n: usize) {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        // P ⪰ λ_a·diag(blocks) > 0; guard against round-off all the same.
+        let d = d.max(1e-300).sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for k in 0..j {
+                v -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = v / d;
+        }
+    }
+}
+
+/// Solves `L·Lᵀ·x = b` in place (`b` in, `x` out) with the factor of
+/// [`cholesky`].
+fn chol_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let mut v = x[i];
+        for k in 0..i {
+            v -= l[i * n + k] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut v = x[i];
+        for k in i + 1..n {
+            v -= l[k * n + i] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+}
+
 fn settings() -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
@@ -365,4 +450,48 @@ fn settings() -> DefaultSettings<f64> {
         .max_iter(100)
         .build()
         .expect("valid solver settings")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mpc::model::Axis;
+    use cueing::frames::{Vec3, G0};
+    use cueing::perception::PerceptionParams;
+
+    /// Where no constraint is active, the shortcut (−P⁻¹q) is the solver's
+    /// optimum; where one is, the solver runs and its answer meets it.
+    #[test]
+    fn the_unconstrained_shortcut_agrees_with_the_solver() {
+        let per = PerceptionParams::default();
+        let m = AxisModel::new(Axis::Pitch, 0.01, 0.9, &per).unwrap();
+        let mut qp = AxisQp::new(
+            m.clone(),
+            blocks_for_period(0.01),
+            &MpcWeights::default(),
+            6.0,
+        );
+        let f = ErrorFilters::new(&m);
+        let push = MotionInput {
+            specific_force: Vec3::new(0.3, 0.0, G0),
+            angular_velocity: Vec3::zeros(),
+        };
+        let loose = AxisLimits {
+            position: Interval::new(-1.0, 1.0),
+            rate: 10.0,
+            accel: 100.0,
+        };
+        let u = qp.plan(AxisState::default(), &f, &[push], &loose).unwrap();
+        assert!(!qp.used_solver());
+        let v = qp.solve_qp().unwrap();
+        assert!((u - v).abs() <= 1e-4 * u.abs().max(1e-3), "{u} vs {v}");
+        // A tight acceleration bound binds: the solver runs and stays in it.
+        let tight = AxisLimits {
+            accel: 0.2 * u.abs(),
+            ..loose
+        };
+        let w = qp.plan(AxisState::default(), &f, &[push], &tight).unwrap();
+        assert!(qp.used_solver());
+        assert!(w.abs() <= tight.accel * (1.0 + 1e-6), "{w}");
+    }
 }
