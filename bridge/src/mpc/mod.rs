@@ -24,6 +24,9 @@ const REJECTED: MotionInput = MotionInput {
 };
 
 /// What turns a reference into the next pose.
+// The stage is the per-tick hot path and stays inline; the MPC (large, with
+// its solvers) is boxed. The size difference is the point.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Planner {
     /// The cueing stage (ROMA or CLWF).
