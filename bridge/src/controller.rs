@@ -16,10 +16,11 @@
 //! threads and clocks around it.
 
 use crate::config::{CabinetConfig, ConfigError};
+use crate::mpc::Planner;
 use cueing::frames::{EulerPose, MotionInput};
 use cueing::kinematics::{Geometry, MotorCommand, X360};
 use cueing::pose_limiter::{Fallback, PoseBounds, PoseLimiter};
-use cueing::{Algorithm, Cueing, CueingOutput};
+use cueing::{Algorithm, CueingOutput};
 
 /// How much farther inside the soft stroke than the motors the cueing plans,
 /// per slider end, m (1 mm of the 89.5 mm Table 1 stroke).
@@ -62,7 +63,7 @@ pub struct TickOut {
 /// One algorithm's chain from vehicle reference to motor commands.
 #[derive(Debug, Clone)]
 pub struct Controller {
-    cueing: Cueing,
+    cueing: Planner,
     plan_seat: X360,
     limiter: PoseLimiter,
     config: CabinetConfig,
@@ -94,7 +95,7 @@ impl Controller {
         config.validate()?;
         let mut params = config.cueing;
         params.algorithm = algorithm;
-        let cueing = Cueing::new(params).map_err(|e| ConfigError::Invalid {
+        let cueing = Planner::new(params).map_err(|e| ConfigError::Invalid {
             field: "cueing".into(),
             value: f64::NAN,
             limit: e.to_string(),
@@ -141,9 +142,23 @@ impl Controller {
         &self.config
     }
 
+    /// Inputs after the current one that [`Controller::tick_ahead`] looks
+    /// at (the oracle MPC's horizon), ticks; 0 for the causal algorithms.
+    pub fn lookahead(&self) -> usize {
+        self.cueing.lookahead()
+    }
+
     /// Runs one control tick at time `t_s` on a platform-frame reference.
     pub fn tick(&mut self, t_s: f64, input: &MotionInput) -> TickOut {
-        let cue = self.cueing.step(input, &self.plan_seat);
+        self.tick_ahead(t_s, std::slice::from_ref(input))
+    }
+
+    /// Runs one control tick at time `t_s`: `window[0]` is this tick's
+    /// platform-frame reference, `window[1..]` the next ticks' (only the
+    /// oracle MPC reads them).
+    pub fn tick_ahead(&mut self, t_s: f64, window: &[MotionInput]) -> TickOut {
+        let input = &window[0];
+        let cue = self.cueing.step(window, &self.plan_seat);
         let (before, before_prev) = (self.limiter.pose(), self.limiter.previous_pose());
         let step = self.limiter.step(&cue.pose);
         if step.acted {
