@@ -250,6 +250,132 @@ mod tests {
         assert_eq!(m.angular_velocity, Vec3::new(0.1, -0.2, -0.3));
     }
 
+    /// `Rz(a)`, `Ry(b)`, `Rx(c)` written out one by one (right-handed).
+    fn elementary(yaw: f64, pitch: f64, roll: f64) -> Matrix3<f64> {
+        let rz = Matrix3::new(
+            yaw.cos(),
+            -yaw.sin(),
+            0.0,
+            yaw.sin(),
+            yaw.cos(),
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let ry = Matrix3::new(
+            pitch.cos(),
+            0.0,
+            pitch.sin(),
+            0.0,
+            1.0,
+            0.0,
+            -pitch.sin(),
+            0.0,
+            pitch.cos(),
+        );
+        let rx = Matrix3::new(
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            roll.cos(),
+            -roll.sin(),
+            0.0,
+            roll.sin(),
+            roll.cos(),
+        );
+        rz * ry * rx
+    }
+
+    #[test]
+    fn rotation_is_the_product_of_the_elementary_rotations() {
+        // Every entry, at angles where no product of sines and cosines
+        // vanishes or repeats (a sign or operator slip changes an entry).
+        for (a, b, c) in [
+            (0.3, -0.2, 0.7),
+            (-1.1, 0.45, -0.35),
+            (2.5, 1.2, 2.9),
+            (0.0, 0.0, 0.0),
+        ] {
+            let got = rotation_zyx(a, b, c);
+            let want = elementary(a, b, c);
+            for i in 0..3 {
+                for k in 0..3 {
+                    assert!(
+                        (got[(i, k)] - want[(i, k)]).abs() < 1e-15,
+                        "({a}, {b}, {c}) entry ({i}, {k}): {} vs {}",
+                        got[(i, k)],
+                        want[(i, k)]
+                    );
+                }
+            }
+            assert_eq!(EulerPose::new(a, b, c).rotation(), got);
+            // A rotation: orthonormal with determinant +1.
+            assert!((got * got.transpose() - Matrix3::identity()).norm() < 1e-14);
+            assert!((got.determinant() - 1.0).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn each_angle_turns_the_axis_it_names() {
+        let e = 0.25;
+        // Yaw turns the nose (x) toward +y (left).
+        let nose = rotation_zyx(e, 0.0, 0.0) * Vec3::x();
+        assert!((nose - Vec3::new(e.cos(), e.sin(), 0.0)).norm() < 1e-15);
+        // Pitch tips the nose toward −z (down).
+        let nose = rotation_zyx(0.0, e, 0.0) * Vec3::x();
+        assert!((nose - Vec3::new(e.cos(), 0.0, -e.sin())).norm() < 1e-15);
+        // Roll lifts the left side (+y toward +z).
+        let left = rotation_zyx(0.0, 0.0, e) * Vec3::y();
+        assert!((left - Vec3::new(0.0, e.cos(), e.sin())).norm() < 1e-15);
+    }
+
+    #[test]
+    fn degrees_finiteness_and_cached_angles() {
+        let p = EulerPose::from_degrees(90.0, -45.0, 30.0);
+        assert_eq!(
+            p,
+            EulerPose::new(
+                90f64.to_radians(),
+                (-45f64).to_radians(),
+                30f64.to_radians()
+            )
+        );
+        assert!(p.is_finite());
+        assert!(!EulerPose::new(f64::NAN, 0.0, 0.0).is_finite());
+        assert!(!EulerPose::new(0.0, f64::INFINITY, 0.0).is_finite());
+        assert!(!EulerPose::new(0.0, 0.0, f64::NAN).is_finite());
+        assert_eq!(EulerPose::HOME, EulerPose::new(0.0, 0.0, 0.0));
+
+        let a = Angle::new(0.7);
+        assert_eq!(a.rad(), 0.7);
+        assert_eq!(a.known_sin_cos(), None);
+        assert_eq!(a.sin_cos(), 0.7f64.sin_cos());
+        assert_eq!(a.known_sin_cos(), Some(0.7f64.sin_cos()));
+        let k = Angle::with_known(0.2, Some(0.2f64.sin_cos()));
+        assert_eq!(k.known_sin_cos(), Some(0.2f64.sin_cos()));
+        assert_eq!(k.sin_cos(), 0.2f64.sin_cos());
+
+        let pa = PoseAngles::new(&p);
+        assert_eq!(pa.pose(), p);
+        assert_eq!(pa.yaw.rad(), p.yaw);
+        assert_eq!(pa.pitch.rad(), p.pitch);
+        assert_eq!(pa.roll.rad(), p.roll);
+    }
+
+    #[test]
+    fn motion_input_finiteness() {
+        let mut m = MotionInput::from_jsbsim_body(Vec3::new(0.0, 0.0, -G0), Vec3::zeros());
+        assert_eq!(m.specific_force, Vec3::new(0.0, 0.0, G0));
+        assert!(m.is_finite());
+        m.specific_force.y = f64::NAN;
+        assert!(!m.is_finite());
+        m.specific_force.y = 0.0;
+        m.angular_velocity.z = f64::INFINITY;
+        assert!(!m.is_finite());
+    }
+
     #[test]
     fn euler_mapping_signs() {
         let p = jsbsim_euler_to_platform(0.1, 0.2, 0.3);

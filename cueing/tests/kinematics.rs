@@ -74,7 +74,19 @@ proptest! {
         // A reachable cockpit pose: base angles inside, then compose with the yaw.
         let base = base_pose_inside(seat.x2(), fr, fp);
         let pose = X360::compose(base, yaw);
-        prop_assert!((pose.yaw - yaw).abs() <= std::f64::consts::PI);
+        // The Euler yaw of Ry(β′)·Rx(γ′)·Rz(ψ) from its first column
+        // Ry(β′)·Rx(γ′)·[cos ψ, sin ψ, 0], worked out by hand:
+        // x = cos ψ cos β′ + sin ψ sin γ′ sin β′, y = sin ψ cos γ′; the
+        // branch is the one within half a turn of ψ.
+        let (s, c) = yaw.sin_cos();
+        let raw = (s * base.roll.cos()).atan2(c * base.pitch.cos() + s * base.roll.sin() * base.pitch.sin());
+        let tau = std::f64::consts::TAU;
+        let want = yaw + (raw - yaw + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI;
+        prop_assert!((pose.yaw - want).abs() < 1e-9, "yaw {} vs {want} (ψ {yaw})", pose.yaw);
+        // The tilt only bends the yaw by second-order terms: well within
+        // the tilt itself (≤ 0.4 rad here), never a wrapped turn.
+        prop_assert!((pose.yaw - yaw).abs() < 0.5 * (base.pitch.abs() + base.roll.abs()) + 1e-12,
+            "yaw {} vs ψ {yaw} at base {base:?}", pose.yaw);
         let m = seat.inverse(&pose).unwrap();
         prop_assert!((m.turntable - yaw).abs() < 1e-9, "turntable {} vs {}", m.turntable, yaw);
         let back = seat.forward(&m, Some(BaseAngles::HOME)).unwrap();
@@ -167,10 +179,22 @@ fn yaw_90_turns_cockpit_pitch_into_base_roll() {
         .unwrap();
     let p = seat.x2().inverse(BaseAngles::new(0.0, -beta)).unwrap();
     assert!((m.p1 - p[0]).abs() < 1e-12 && (m.p2 - p[1]).abs() < 1e-12);
+    // Negative base roll lowers the left plate joint: slider 1 (left) goes
+    // out (larger p), slider 2 comes in, by the same first-order amount
+    // (see cueing/tests/directions.rs for the derivation).
+    let home = seat.geometry().home_slider();
     assert!(
-        (m.p1 - m.p2).abs() > 1e-3,
-        "a base roll moves the sliders apart"
+        m.p1 > home + 1e-3 && m.p2 < home - 1e-3,
+        "p1 {} p2 {} home {home}",
+        m.p1,
+        m.p2
     );
+    // The mirrored pose (yaw −90°, same nose-down pitch: base roll +β)
+    // swaps the sliders.
+    let mirrored = seat
+        .inverse(&EulerPose::new(-90f64.to_radians(), beta, 0.0))
+        .unwrap();
+    assert!((mirrored.p1 - m.p2).abs() < 1e-12 && (mirrored.p2 - m.p1).abs() < 1e-12);
 }
 
 #[test]
