@@ -17,7 +17,9 @@
 //! XMOTION_UPDATE_GOLDEN=1 cargo test -p bridge --test golden
 //! ```
 //!
-//! and commit the new files with the reason.
+//! (that run writes the files and then fails on purpose: it checked
+//! nothing), review the diff, re-run without the variable, and commit the
+//! new files with the reason.
 
 mod common;
 
@@ -114,11 +116,13 @@ fn compare(path: &str, got: &Value, want: &Value, errors: &mut Vec<String>) {
 fn onset_errors_per_segment_match_the_golden_values() {
     let update = std::env::var_os("XMOTION_UPDATE_GOLDEN").is_some();
     let mut errors = Vec::new();
+    let mut written = Vec::new();
     for script in SCRIPTS {
         let got = figures(&report(script));
         let file = common::workspace_root().join(format!("tests/golden/{script}.json"));
         if update {
             std::fs::write(&file, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
+            written.push(file.display().to_string());
             continue;
         }
         let text = std::fs::read_to_string(&file).unwrap_or_else(|e| {
@@ -130,6 +134,14 @@ fn onset_errors_per_segment_match_the_golden_values() {
         let want: Value = serde_json::from_str(&text).unwrap();
         compare(script, &got, &want, &mut errors);
     }
+    // A run that rewrote the goldens compared nothing: it must not pass.
+    assert!(
+        written.is_empty(),
+        "XMOTION_UPDATE_GOLDEN is set: wrote {} golden files and checked none of them:\n{}\n\
+         review the diff, commit it with the reason, and re-run without XMOTION_UPDATE_GOLDEN",
+        written.len(),
+        written.join("\n")
+    );
     assert!(
         errors.is_empty(),
         "{} figures moved beyond {REL_TOL} relative + {ABS_TOL} m/s²:\n{}",

@@ -40,11 +40,13 @@ struct Sim {
 
 impl Sim {
     fn start(port: TTYPort, plan: FaultPlan) -> Self {
-        let model = SimController::new(SimConfig::from_cabinet(
-            &CabinetConfig::default(),
-            &ServoConfig::default(),
-        ))
-        .unwrap();
+        Self::start_with(port, plan, &ServoConfig::default())
+    }
+
+    /// A virtual controller configured from `servo` (its watchdog).
+    fn start_with(port: TTYPort, plan: FaultPlan, servo: &ServoConfig) -> Self {
+        let model =
+            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), servo)).unwrap();
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
         let handle = std::thread::spawn(move || {
@@ -309,13 +311,27 @@ fn acks_of_frames_never_sent_are_refused() {
     assert_eq!(link.poll().unacked, 0);
 }
 
+/// Longest wait for the ack of one command before the tick goes on without
+/// it (wall clock). Only a controller that stopped answering exhausts it; a
+/// slow one that answers later is still counted as acked on a later tick.
+const ACK_WAIT: Duration = Duration::from_millis(100);
+
 /// The supervisor over the link and the virtual controller: engage, run,
 /// then a fault the controller causes; returns the final output.
+///
+/// Event-driven, so that no verdict depends on how the threads are
+/// scheduled: the supervisor runs on a virtual clock (tick `k` at `k·T`), so
+/// a late tick is never "late" to it; each tick waits for the controller to
+/// acknowledge the previous command (bounded by [`ACK_WAIT`], which only a
+/// stalled controller reaches); the controller's watchdog is set far beyond
+/// any scheduling hiccup; and ticks are paced to no faster than real time
+/// only so that the controller's own wall-clock fault schedule arrives after
+/// the seat is running.
 fn supervised_until_fault(spec: &str) -> (SupervisorState, Option<StopReason>, SimController) {
     let cabinet = CabinetConfig::default();
     let servo = ServoConfig {
-        // The machine is noisy: never soft-stop on lateness in this test,
-        // and allow a long silence before the ack monitor fires.
+        // Lateness cannot happen on the virtual clock; keep the soft stop
+        // out of the picture anyway.
         max_missed_deadlines: u32::MAX,
         max_unacked: 50,
         ..ServoConfig::default()
@@ -323,15 +339,31 @@ fn supervised_until_fault(spec: &str) -> (SupervisorState, Option<StopReason>, S
     let cfg = SupervisorConfig::new(&cabinet, &servo).unwrap();
     let mut sup = Supervisor::new(cfg).unwrap();
     let (master, slave) = pty_pair();
-    let sim = Sim::start(master, plan(spec));
+    let sim_servo = ServoConfig {
+        controller_watchdog_s: 20.0,
+        ..ServoConfig::default()
+    };
+    let sim = Sim::start_with(master, plan(spec), &sim_servo);
     let mut link = XmotionLink::new(slave);
     let t0 = Instant::now();
     let lim = cfg.limits;
     let mut prev: Option<([f64; 3], [f64; 3])> = None;
     let mut was_running = false;
+    let mut k: u64 = 0;
     let out = loop {
-        let now = t0.elapsed().as_secs_f64();
-        let report = link.poll();
+        let now = k as f64 * cfg.period_s;
+        // Everything that arrived for the previous command (the ack, or the
+        // bounded wait running out).
+        let waited = Instant::now();
+        let mut report = link.poll();
+        while k > 0 && report.unacked > 0 && waited.elapsed() < ACK_WAIT {
+            let r = link.poll();
+            report.statuses += r.statuses;
+            report.errors += r.errors;
+            report.duplicates += r.duplicates;
+            report.unacked = r.unacked;
+            report.latest = r.latest.or(report.latest);
+        }
         let health = LinkHealth::from_report(&report, &cabinet.axes);
         let mut input = SupervisorInput::new(cfg.neutral, now, health);
         if sup.state() == SupervisorState::Parked && !was_running {
@@ -354,10 +386,20 @@ fn supervised_until_fault(spec: &str) -> (SupervisorState, Option<StopReason>, S
         }
         link.send(&ServoCommand::new(&cabinet.axes, out.position, out.flags))
             .unwrap();
-        if out.state == SupervisorState::Fault || t0.elapsed() > PATIENCE {
+        if out.state == SupervisorState::Fault {
             break out;
         }
-        std::thread::sleep(Duration::from_secs_f64(cfg.period_s));
+        assert!(
+            t0.elapsed() < PATIENCE,
+            "no fault after {PATIENCE:?} ({k} ticks, state {:?})",
+            out.state
+        );
+        k += 1;
+        // Pace: never ahead of real time (a late tick just runs at once).
+        let ahead = Duration::from_secs_f64(k as f64 * cfg.period_s).saturating_sub(t0.elapsed());
+        if !ahead.is_zero() {
+            std::thread::sleep(ahead);
+        }
     };
     (out.state, out.reason, sim.finish())
 }

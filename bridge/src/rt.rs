@@ -127,12 +127,51 @@ mod tests {
         assert!(e.is_err());
     }
 
+    /// The calling thread's timer slack, ns (PR_GET_TIMERSLACK).
+    #[cfg(target_os = "linux")]
+    fn timer_slack_ns() -> i64 {
+        // SAFETY: PR_GET_TIMERSLACK takes no argument and returns the slack.
+        let rc = unsafe { libc::prctl(libc::PR_GET_TIMERSLACK, 0, 0, 0, 0) };
+        assert!(
+            rc >= 0,
+            "PR_GET_TIMERSLACK: {}",
+            std::io::Error::last_os_error()
+        );
+        i64::from(rc)
+    }
+
+    #[cfg(target_os = "linux")]
     #[test]
     fn timer_slack_applies_to_this_thread() {
-        if cfg!(target_os = "linux") {
-            std::thread::spawn(|| tighten_timer_slack().unwrap())
-                .join()
-                .unwrap();
-        }
+        // Start from a known 50 µs, tighten, read back 1 ns; a thread that
+        // did not ask keeps what it inherited.
+        let inherited = timer_slack_ns();
+        let (before, after) = std::thread::spawn(|| {
+            // SAFETY: PR_SET_TIMERSLACK takes an integer argument.
+            let rc =
+                unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 50_000 as libc::c_ulong, 0, 0, 0) };
+            assert_eq!(rc, 0);
+            let before = timer_slack_ns();
+            tighten_timer_slack().unwrap();
+            (before, timer_slack_ns())
+        })
+        .join()
+        .unwrap();
+        assert_eq!(before, 50_000);
+        assert_eq!(after, 1, "slack read back after tightening");
+        assert_eq!(
+            timer_slack_ns(),
+            inherited,
+            "only the calling thread changes"
+        );
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    #[test]
+    fn timer_slack_is_unsupported_here() {
+        assert!(matches!(
+            tighten_timer_slack(),
+            Err(RtError::Unsupported(_))
+        ));
     }
 }

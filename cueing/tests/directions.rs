@@ -123,9 +123,11 @@ fn a_right_yaw_turns_the_turntable_negative() {
         let ticks = run(alg, 60, |k| jsb(0.0, 0.0, -G0, 0.0, 0.0, pulse(k, 0.5)));
         let (pose, m) = ticks[30];
         assert!(pose.yaw < -1e-3, "{alg:?}: yaw {}", pose.yaw);
-        assert_eq!(
-            m.turntable, pose.yaw,
-            "{alg:?}: level seat, turntable = yaw"
+        assert!(
+            (m.turntable - pose.yaw).abs() < 1e-12,
+            "{alg:?}: level seat, turntable {} = yaw {}",
+            m.turntable,
+            pose.yaw
         );
         assert!((m.p1 - home).abs() < 1e-12 && (m.p2 - home).abs() < 1e-12);
     }
