@@ -193,3 +193,72 @@ fn braking_starts_only_when_it_must() {
         );
     }
 }
+
+#[test]
+fn an_empty_or_unbounded_range_is_refused() {
+    let ok = AxisLimits {
+        min: 0.1,
+        max: 0.2,
+        v_max: 1.0,
+        a_max: 1.0,
+    };
+    assert!(ok.validate("a").is_ok());
+    // A single point is not a stroke: min must be strictly below max.
+    for (min, max) in [(0.1, 0.1), (0.2, 0.1), (f64::NAN, 0.1), (0.1, f64::NAN)] {
+        let l = AxisLimits { min, max, ..ok };
+        assert!(l.validate("a").is_err(), "{min}..{max} accepted");
+        assert!(AxisLimiter::new(l, 0.01, 0.1).is_err());
+    }
+    for (v_max, a_max) in [
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (-1.0, 1.0),
+        (f64::INFINITY, 1.0),
+        (1.0, f64::NAN),
+    ] {
+        let l = AxisLimits { v_max, a_max, ..ok };
+        assert!(l.validate("a").is_err(), "v {v_max} a {a_max} accepted");
+    }
+    for period in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        assert!(
+            AxisLimiter::new(ok, period, 0.15).is_err(),
+            "period {period}"
+        );
+    }
+}
+
+#[test]
+fn start_and_reset_are_clamped_into_the_stroke_at_rest() {
+    let l = AxisLimits {
+        min: 0.1,
+        max: 0.2,
+        v_max: 1.0,
+        a_max: 10.0,
+    };
+    assert_eq!(AxisLimiter::new(l, 0.01, 5.0).unwrap().position(), 0.2);
+    assert_eq!(AxisLimiter::new(l, 0.01, -5.0).unwrap().position(), 0.1);
+    // A non-finite start is the middle of the stroke.
+    assert_eq!(
+        AxisLimiter::new(l, 0.01, f64::NAN).unwrap().position(),
+        0.15000000000000002
+    );
+    let mut ax = AxisLimiter::new(l, 0.01, 0.15).unwrap();
+    assert_eq!(ax.limits(), &l);
+    for _ in 0..5 {
+        ax.step(0.2);
+    }
+    assert!(ax.velocity() > 0.0);
+    ax.reset(0.5);
+    assert_eq!(
+        (ax.position(), ax.velocity(), ax.limited()),
+        (0.2, 0.0, false)
+    );
+    ax.reset(f64::NAN);
+    assert_eq!(
+        (ax.position(), ax.velocity()),
+        (0.2, 0.0),
+        "NaN keeps the position"
+    );
+    ax.reset(0.12);
+    assert_eq!(ax.position(), 0.12);
+}
