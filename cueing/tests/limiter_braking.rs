@@ -262,3 +262,31 @@ fn start_and_reset_are_clamped_into_the_stroke_at_rest() {
     ax.reset(0.12);
     assert_eq!(ax.position(), 0.12);
 }
+
+#[test]
+fn limited_says_whether_the_target_was_changed() {
+    let l = AxisLimits {
+        min: 0.0,
+        max: 1.0,
+        v_max: 0.5,
+        a_max: 5.0,
+    };
+    let mut ax = AxisLimiter::new(l, 0.01, 0.5).unwrap();
+    // A target within one step's reach from rest (a·T² = 5e-4) is met.
+    ax.step(0.5004);
+    assert!(!ax.limited(), "a reachable target is sent as it is");
+    assert!((ax.position() - 0.5004).abs() < 1e-15);
+    // A far target is limited, whether inside or outside the stroke.
+    ax.step(0.9);
+    assert!(ax.limited());
+    ax.step(7.0);
+    assert!(ax.limited());
+    // A target the axis is already at, once at rest there, is not.
+    let mut ax = AxisLimiter::new(l, 0.01, 0.3).unwrap();
+    ax.step(0.3);
+    assert!(!ax.limited());
+    // Not a number: the axis holds, and that is a change of the target.
+    ax.step(f64::NAN);
+    assert!(ax.limited());
+    assert_eq!(ax.position(), 0.3);
+}
