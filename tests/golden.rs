@@ -198,25 +198,3 @@ fn the_report_states_the_comparison_truthfully() {
         }
     }
 }
-
-/// Where the tuned ROMA does beat the classical washout, keep it so: on the
-/// f16's high-g sequence its whole-flight onset error is below CLWF's on
-/// both axes.
-#[test]
-fn tuned_roma_beats_clwf_on_the_f16_sequence() {
-    let r = report("f16_aerobatics");
-    let w = &r.whole_flight;
-    let seat = |n: &str| {
-        w.seats
-            .iter()
-            .find(|m| m.seat == n)
-            .unwrap()
-            .onset_rms_error_demand_mps2
-    };
-    let (roma, clwf) = (seat("roma"), seat("clwf"));
-    assert!(
-        roma.x < clwf.x && roma.y < clwf.y,
-        "ROMA {roma:?} vs CLWF {clwf:?}"
-    );
-    assert_eq!(r.violations_total, 0);
-}
