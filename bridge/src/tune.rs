@@ -2,7 +2,7 @@
 //!
 //! The dissertation gives no filter break frequencies, `K_p`, `K_e` or onset
 //! gain, and the onset term only helps when they fit the workspace
-//! (SPEC 5.1). [`tune`] searches them with [`cueing::design::minimise_ga`]
+//! (docs/design.md §5.1). [`tune`] searches them with [`cueing::design::minimise_ga`]
 //! on recorded flights (the scripted flights of the aircraft, flown once),
 //! against the documented [`Objective`]. Tuning never relaxes a limit: the
 //! bounds, rates and accelerations of the cabinet are not among the

@@ -9,7 +9,7 @@
 //! computed once in the constructor; `step` is a handful of multiply-adds.
 //!
 //! State is held in transposed direct form II and can be reset either to
-//! zero or to the steady state for a constant input (SPEC 5.1: every filter
+//! zero or to the steady state for a constant input (docs/design.md §5.1: every filter
 //! starts in steady state from its first sample).
 
 use thiserror::Error;
@@ -294,7 +294,7 @@ second_order_type!(
 );
 
 /// A third-order high-pass: a [`HighPass2`] cascaded with a first-order
-/// washout [`HighPass1`] (SPEC 5.1: band-limits the onset channel so its
+/// washout [`HighPass1`] (docs/design.md §5.1: band-limits the onset channel so its
 /// double integral returns to zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HighPass3 {

@@ -1,5 +1,5 @@
 //! Frames, Euler poses and the one conversion from JSBSim body axes to the
-//! platform frame (SPEC section 1).
+//! platform frame (docs/design.md §1).
 //!
 //! * Platform frame **P**: x forward, y left, z up.
 //!   `R = Rz(yaw α) · Ry(pitch β) · Rx(roll γ)`; positive pitch tips the nose

@@ -4,7 +4,7 @@
 //! per-step functions. SI units throughout (metres, radians, seconds, m/s²,
 //! rad/s); the unit of every field is in its doc.
 //!
-//! Frames follow `SPEC.md` section 1: the platform frame P has x forward,
+//! Frames follow `docs/design.md` section 1: the platform frame P has x forward,
 //! y left, z up; orientation is Z-Y-X Euler angles (yaw α, pitch β, roll γ)
 //! with positive pitch tipping the nose **down** and positive roll lifting the
 //! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.

@@ -6,7 +6,7 @@
 //! rad/s for the specific-force onset channel, a low-pass tilt channel
 //! rate-limited to the tilt-rate perception threshold (≈ 3°/s, Groen & Bles
 //! 2004), and a yaw indifference threshold of 2°/s. The platform numbers
-//! (head height 0.9 m, rate and acceleration bounds) are the SPEC's seat; the
+//! (head height 0.9 m, rate and acceleration bounds) are the the design's (docs/design.md) seat; the
 //! ROMA weights `K_p`, `K_e` are this project's choice (the dissertation gives
 //! no values) and are tuned for the 10 ms period.
 
@@ -61,7 +61,7 @@ pub enum Algorithm {
 #[serde(default, deny_unknown_fields)]
 pub struct OnsetParams {
     /// Gain on the high-passed specific force, dimensionless, in (0, 1]
-    /// (SPEC 5.1: the onset demand must fit the workspace). Default 0.5.
+    /// (docs/design.md §5.1: the onset demand must fit the workspace). Default 0.5.
     pub gain: f64,
     /// Natural frequency of the 2nd-order high-pass, rad/s. Default 2.5.
     pub hp_freq_rad_s: f64,
@@ -168,9 +168,9 @@ pub struct LimitParams {
     /// Pitch and roll rate bound `ω_bound`, rad/s (the smaller of this and the
     /// workspace's `rate_limits` is used). Default 1.0.
     pub pitch_roll_rate_rad_s: f64,
-    /// Yaw acceleration bound `α_z,bound`, rad/s² (SPEC 5.1). Default 4.0.
+    /// Yaw acceleration bound `α_z,bound`, rad/s² (docs/design.md §5.1). Default 4.0.
     pub yaw_accel_rad_s2: f64,
-    /// Pitch and roll acceleration bound `α_bound`, rad/s² (SPEC 5.1).
+    /// Pitch and roll acceleration bound `α_bound`, rad/s² (docs/design.md §5.1).
     /// Default 6.0 (≈ 5.4 m/s² at a 0.9 m head height).
     pub pitch_roll_accel_rad_s2: f64,
 }

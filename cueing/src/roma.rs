@@ -1,17 +1,17 @@
-//! ROMA's scalar problem per axis (dissertation 3.22–3.53, SPEC 5 and 5.1):
+//! ROMA's scalar problem per axis (dissertation 3.22–3.53, docs/design.md §5 and 5.1):
 //!
 //! ```text
 //! minimise  f(θ) = (θ − b)² + W·(θ − c)²      (W ≥ 0; yaw: W = 0, b = θ̂_z,hp)
 //! subject to θ ∈ P   position       [lo, hi] from the workspace
 //!            θ ∈ R   rate           |θ − θ_k| ≤ ω_bound·T
-//!            θ ∈ A   acceleration   |θ − 2θ_k + θ_(k−1)| ≤ α_bound·T²   (SPEC 5.1)
+//!            θ ∈ A   acceleration   |θ − 2θ_k + θ_(k−1)| ≤ α_bound·T²   (docs/design.md §5.1)
 //!            θ ∈ B   braking        the step still lets the seat stop inside P
 //! ```
 //!
 //! `f` is a convex parabola in θ, so the optimum is the clamp of the
 //! unconstrained optimum `(b + W·c)/(1 + W)` to the intersection of the
 //! intervals: the dissertation's Case 1 (interior), Case 2 (position bound)
-//! and Case 3 (rate bound), plus SPEC 5.1's acceleration bound and braking
+//! and Case 3 (rate bound), plus docs/design.md §5.1's acceleration bound and braking
 //! envelope. The dissertation assumes symmetric bounds and a non-empty
 //! intersection; here bounds are arbitrary intervals, and when the
 //! intersection is empty (a pose left outside after a bound change, a rate
@@ -27,7 +27,7 @@
 //! discrete braking sequence `Δ − a, Δ − 2a, …` covers at most `Δ²/(2a)`, so
 //! the seat stops inside. The condition is recursively feasible (after such a
 //! step, braking at `a` satisfies it again), which is the discrete form of
-//! SPEC 5.1's `|θ̇| ≤ √(2·α_bound·d)`.
+//! docs/design.md §5.1's `|θ̇| ≤ √(2·α_bound·d)`.
 //!
 //! # Multipliers
 //! Each constraint is written as in 3.22/3.33, `g = (θ − m)² − r² ≤ 0` with `m`
@@ -53,9 +53,9 @@ pub enum KktCase {
     Position,
     /// Case 3: the rate bound is active (μ₂ > 0).
     Rate,
-    /// SPEC 5.1: the acceleration bound is active.
+    /// docs/design.md §5.1: the acceleration bound is active.
     Acceleration,
-    /// SPEC 5.1: the braking envelope before a position bound is active.
+    /// docs/design.md §5.1: the braking envelope before a position bound is active.
     Braking,
     /// The braking toward a moving target ([`solve_tracking`]) is active.
     TargetBraking,
@@ -358,7 +358,7 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
 /// [`solve`] with braking toward a moving target: when the optimum
 /// `θ_u = (b + W·c)/(1 + W)` is out of reach this step, the seat's closing
 /// speed on it is limited so that it can still stop on it, which removes the
-/// overshoot-and-hunt of a bang-bang pull under an acceleration bound (SPEC 5.1,
+/// overshoot-and-hunt of a bang-bang pull under an acceleration bound (docs/design.md §5.1,
 /// "snapping when W falls").
 ///
 /// `prev_target` is the previous step's optimum (rad): the target velocity

@@ -1,7 +1,7 @@
 //! The cueing stage: one call per control tick from the platform-frame input
 //! to the commanded cockpit angles, with the step's diagnostics.
 //!
-//! # Per-step order (dissertation Fig. 8, SPEC 5)
+//! # Per-step order (dissertation Fig. 8, docs/design.md §5)
 //! 1. Input check: a non-finite input is rejected (filters hold), the targets
 //!    become home (`b = 0`, `W = 0`, yaw washing out) and the seat heads home
 //!    within its bounds; `input_rejected` is set.

@@ -1,4 +1,4 @@
-//! The washout parts of the chain (dissertation Fig. 8, SPEC 5):
+//! The washout parts of the chain (dissertation Fig. 8, docs/design.md §5):
 //! the classical linear washout filter [`Clwf`] with tilt coordination, the
 //! yaw washout filter [`ywf_target`] (3.54) and the adaptive washout filter
 //! [`awf_yaw`], [`awf_pitch_roll`] (3.55–3.58).
@@ -32,9 +32,9 @@ pub struct ClwfOutput {
     pub command: [f64; 3],
 }
 
-/// The classical linear washout filter (CLWF) of SPEC 5 step 1, all axes.
+/// The classical linear washout filter (CLWF) of docs/design.md §5 step 1, all axes.
 ///
-/// The rate channel's integral `θ_att` is its own state (SPEC 5): it is never
+/// The rate channel's integral `θ_att` is its own state (docs/design.md §5): it is never
 /// re-seeded from the commanded angle.
 ///
 /// ```
@@ -101,7 +101,7 @@ impl Clwf {
         })
     }
 
-    /// Puts every filter in steady state for the constant input `u` (SPEC
+    /// Puts every filter in steady state for the constant input `u` (docs/design.md
     /// 5.1): high-passes at zero output, low-passes at the input. The tilt
     /// rate limiter and `θ_att` start at the seat's home (0): a flight that
     /// starts in a sustained condition gets its tilt at the tilt-rate
@@ -236,7 +236,7 @@ pub fn awf_yaw(
     (x, acted)
 }
 
-/// Adaptive washout for pitch and roll (3.57, 3.58, as fixed by SPEC 5):
+/// Adaptive washout for pitch and roll (3.57, 3.58, as fixed by docs/design.md §5):
 /// beyond the software interval `[soft_lo, soft_hi]` the angle may not move
 /// further outward; moving back in stays allowed. Returns the new proposal
 /// and whether the AWF changed it.

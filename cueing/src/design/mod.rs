@@ -1,4 +1,4 @@
-//! Optimal design of the X-2 (dissertation chapter 2, SPEC section 3):
+//! Optimal design of the X-2 (dissertation chapter 2, docs/design.md §3):
 //! design indices, weights normalised at φ = 45°, cost and fitness, a seeded
 //! genetic algorithm and deterministic 1-D optimisers to check it.
 //!

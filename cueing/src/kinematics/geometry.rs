@@ -1,4 +1,4 @@
-//! The platform geometry (SPEC section 2, the dissertation's
+//! The platform geometry (docs/design.md §2, the dissertation's
 //! Table 1), validated once on construction.
 
 use crate::bounds::Interval;
@@ -73,7 +73,7 @@ pub enum GeometryError {
 /// turntable on top, with public fields (SI units).
 ///
 /// [`Default`] is the experimental platform of the dissertation's Table 1
-/// (SPEC section 2) at a spread angle of 45°, the middle of its adjustable
+/// (docs/design.md §2) at a spread angle of 45°, the middle of its adjustable
 /// range 21°–69°, with an unbounded turntable. Turn it into a [`Geometry`]
 /// with [`GeometryParams::validate`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

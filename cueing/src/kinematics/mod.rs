@@ -1,5 +1,5 @@
 //! Platform kinematics of the X-2 (two sliders, pitch and roll) and the
-//! X-360 (an X-2 with a turntable on its plate), SPEC sections 2 and 4.
+//! X-360 (an X-2 with a turntable on its plate), docs/design.md sections 2 and 4.
 //!
 //! * [`geometry`]: the validated platform [`Geometry`] (Table 1 by default).
 //! * [`x2`]: X-2 inverse kinematics (closed form, A9), forward kinematics

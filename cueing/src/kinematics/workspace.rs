@@ -1,5 +1,5 @@
 //! The reachable workspace: pitch and roll intervals the stroke allows, and
-//! rate limits from the slider speed limit (SPEC sections 2–5).
+//! rate limits from the slider speed limit (docs/design.md sections 2–5).
 //!
 //! * X-2 base angles, closed form ([`X2::pitch_interval_at_roll`],
 //!   [`X2::roll_interval_at_pitch`]): at fixed roll each closure is
@@ -819,7 +819,7 @@ impl X360 {
     }
 }
 
-/// The X-360 workspace in cockpit Euler angles (SPEC sections 4–5).
+/// The X-360 workspace in cockpit Euler angles (docs/design.md sections 4–5).
 ///
 /// * `pitch_interval(yaw, roll)`: cockpit pitch reachable at that cockpit
 ///   yaw and roll, via the X-360 split and the stroke `[p_min, p_max]`;

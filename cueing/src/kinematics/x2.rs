@@ -1,4 +1,4 @@
-//! X-2 kinematics (SPEC section 2, dissertation appendices A–C).
+//! X-2 kinematics (docs/design.md §2, dissertation appendices A–C).
 //!
 //! Slider `i` moves along `e_i = [cos φ, ±sin φ, 0]` (slider 1 on the left,
 //! `+`); the plate turns about the pivot `G = [0, 0, h]` by

@@ -1,4 +1,4 @@
-//! a turntable on the X-2 plate (SPEC section 4, appendix D).
+//! a turntable on the X-2 plate (docs/design.md §4, appendix D).
 //!
 //! The cockpit orientation is `R(α, β, γ) = R_X2(0, β′, γ′) · Rz(ψ_t)`: the
 //! X-2 tilts the plate (base angles β′, γ′) and the turntable turns the
