@@ -39,7 +39,11 @@ pub struct CueArgs {
 /// Runs `bridge cue`.
 pub fn run_cue(args: CueArgs) -> anyhow::Result<()> {
     // The trace is read row by row and the report built tick by tick, so
-    // memory does not grow with the trace; the first row is read here.
+    // memory does not grow with the trace. A first pass checks every row, so
+    // a bad one is refused (naming its line) before anything is written.
+    for row in VehicleCsvReader::open(&args.input)? {
+        row?;
+    }
     let mut reader = VehicleCsvReader::open(&args.input)?;
     let first = match reader.next() {
         Some(r) => r?,
