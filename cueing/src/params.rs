@@ -49,6 +49,13 @@ pub enum Algorithm {
     /// The full chain of the dissertation's Fig. 8: CLWF, YWF, ROMA, AWF.
     #[default]
     Roma,
+    /// The same chain with pitch and roll blended in acceleration space
+    /// (docs/design.md §5, [`crate::blend`]): `θ̈ = (θ̈_b + W·â_hp/ℓ)/(1 + W)`
+    /// with `θ̈_b` a critically damped pull toward `b`, the next angle clamped
+    /// into ROMA's feasible set. A named variant beside `Roma`, never a
+    /// substitute for it.
+    #[serde(rename = "roma-accel", alias = "roma_accel")]
+    RomaAccel,
 }
 
 /// The onset (high-frequency specific force) channel, shared by x and y.
@@ -89,6 +96,27 @@ pub struct TiltParams {
     pub lp_damping: f64,
     /// Tilt-rate limit, rad/s (perception threshold). Default 3°/s.
     pub rate_limit_rad_s: f64,
+    /// Tilt angular-acceleration limit, rad/s² (docs/design.md §5): the
+    /// tilt's own head onset `ℓ·θ̈` then stays below the linear-acceleration
+    /// threshold. `None` (the default) means
+    /// [`TILT_ONSET_THRESHOLD_MPS2`]` / ℓ` per axis (0.17 m/s² / ℓ_pitch for
+    /// pitch, / ℓ_roll for roll: 0.189 rad/s² at 0.9 m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accel_limit_rad_s2: Option<f64>,
+}
+
+/// The linear-acceleration perception threshold the tilt's own head onset
+/// stays below by default, m/s² (otoliths, x and y).
+pub const TILT_ONSET_THRESHOLD_MPS2: f64 = 0.17;
+
+impl TiltParams {
+    /// The tilt acceleration limit (rad/s²) for an axis whose head sits
+    /// `head_height_m` (m) above the pivot: the configured value, or
+    /// [`TILT_ONSET_THRESHOLD_MPS2`]` / head_height_m`.
+    pub fn accel_limit_for(&self, head_height_m: f64) -> f64 {
+        self.accel_limit_rad_s2
+            .unwrap_or(TILT_ONSET_THRESHOLD_MPS2 / head_height_m)
+    }
 }
 
 impl Default for TiltParams {
@@ -98,6 +126,7 @@ impl Default for TiltParams {
             lp_freq_rad_s: 2.5,
             lp_damping: 1.0,
             rate_limit_rad_s: 3f64.to_radians(),
+            accel_limit_rad_s2: None,
         }
     }
 }
@@ -149,6 +178,35 @@ impl Default for RomaParams {
             kp: 5000.0,
             ke: 10.0,
             kp_reference_period_s: 0.01,
+        }
+    }
+}
+
+/// The acceleration-space blend of [`Algorithm::RomaAccel`]
+/// (docs/design.md §5): `θ̈ = (θ̈_b + W·â_hp/ℓ)/(1 + W)`, with the pull
+/// `θ̈_b = ω_b²·(b − θ_k) − 2ω_b·θ̇_k` and `W = K_p·|â_hp|·exp(−K_e·|θ_k|)`.
+///
+/// Both terms are accelerations, so `W` needs no period scaling and `K_p`
+/// is of order 1 (unlike [`RomaParams::kp`], which weighs an angle-space
+/// term of size `T²·â/ℓ`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RomaAccelParams {
+    /// `K_p`, s²/m (`â_hp` the scaled onset demand in m/s²). Default 4.
+    pub kp: f64,
+    /// `K_e`, 1/rad. Default 10.
+    pub ke: f64,
+    /// Natural frequency `ω_b` of the critically damped pull toward `b`,
+    /// rad/s. Default 1.5.
+    pub pull_freq_rad_s: f64,
+}
+
+impl Default for RomaAccelParams {
+    fn default() -> Self {
+        Self {
+            kp: 4.0,
+            ke: 10.0,
+            pull_freq_rad_s: 1.5,
         }
     }
 }
@@ -239,6 +297,8 @@ pub struct CueingParams {
     pub rotation: RotationParams,
     /// ROMA weighting.
     pub roma: RomaParams,
+    /// The acceleration-space blend of `roma-accel`.
+    pub roma_accel: RomaAccelParams,
     /// Rate and acceleration bounds.
     pub limits: LimitParams,
     /// Yaw and adaptive washout.
@@ -256,6 +316,7 @@ impl Default for CueingParams {
             tilt: TiltParams::default(),
             rotation: RotationParams::default(),
             roma: RomaParams::default(),
+            roma_accel: RomaAccelParams::default(),
             limits: LimitParams::default(),
             washout: WashoutParams::default(),
         }
@@ -335,6 +396,9 @@ impl CueingParams {
         nyquist("tilt.lp_freq_rad_s", self.tilt.lp_freq_rad_s, t)?;
         positive("tilt.lp_damping", self.tilt.lp_damping)?;
         positive("tilt.rate_limit_rad_s", self.tilt.rate_limit_rad_s)?;
+        if let Some(a) = self.tilt.accel_limit_rad_s2 {
+            positive("tilt.accel_limit_rad_s2", a)?;
+        }
         positive(
             "rotation.pitch_roll_hp_freq_rad_s",
             self.rotation.pitch_roll_hp_freq_rad_s,
@@ -359,6 +423,17 @@ impl CueingParams {
         positive(
             "roma.kp_reference_period_s",
             self.roma.kp_reference_period_s,
+        )?;
+        non_negative("roma_accel.kp", self.roma_accel.kp)?;
+        non_negative("roma_accel.ke", self.roma_accel.ke)?;
+        positive(
+            "roma_accel.pull_freq_rad_s",
+            self.roma_accel.pull_freq_rad_s,
+        )?;
+        nyquist(
+            "roma_accel.pull_freq_rad_s",
+            self.roma_accel.pull_freq_rad_s,
+            t,
         )?;
         positive("limits.yaw_rate_rad_s", self.limits.yaw_rate_rad_s)?;
         positive(

@@ -24,6 +24,7 @@
 //!
 //! `step` does no allocation, takes no locks and does no I/O.
 
+use crate::blend::AccelBlend;
 use crate::bounds::{Interval, Workspace};
 use crate::frames::{Angle, EulerPose, MotionInput, PoseAngles};
 use crate::params::{Algorithm, CueingParams, ParamError};
@@ -162,6 +163,8 @@ pub struct Cueing {
     yaw_accel_step: f64,
     /// `K_p·(T_ref/T)²`, s²/m.
     kp_eff: f64,
+    /// The acceleration-space blend, under [`Algorithm::RomaAccel`].
+    accel_blend: Option<AccelBlend>,
 }
 
 impl Cueing {
@@ -182,6 +185,8 @@ impl Cueing {
             ],
             yaw_accel_step: params.limits.yaw_accel_rad_s2 * t * t,
             kp_eff: params.roma.kp * (params.roma.kp_reference_period_s / t).powi(2),
+            accel_blend: (params.algorithm == Algorithm::RomaAccel)
+                .then(|| AccelBlend::new(&params.roma_accel, t)),
             p: params,
         })
     }
@@ -236,7 +241,8 @@ impl Cueing {
             }
             self.clwf.step_at(input, &here.pitch, &here.roll)
         };
-        let roma = p.algorithm == Algorithm::Roma;
+        // YWF and AWF run under both ROMA forms (docs/design.md §5).
+        let roma = matches!(p.algorithm, Algorithm::Roma | Algorithm::RomaAccel);
         let frac = p.washout.software_bound_fraction;
         let rl = ws.rate_limits_at(&here);
         let sane_rate = |r: f64, lim: f64| if r.is_nan() { lim } else { r.min(lim).max(0.0) };
@@ -383,13 +389,20 @@ impl Cueing {
             p.limits.pitch_roll_accel_rad_s2,
             p.period_s,
         );
-        let c = self.t2_over_l[i - 1] * onset + 2.0 * th - th_prev;
-        let w = if roma {
-            self.kp_eff * onset.abs() * (-p.roma.ke * th.abs()).exp()
+        let (s, c, w) = if let Some(blend) = &self.accel_blend {
+            // roma-accel: blend in acceleration space (docs/design.md §5).
+            let l = [p.head_height_pitch_m, p.head_height_roll_m][i - 1];
+            let s = blend.solve(b, onset, l, &k, self.prev_target[i]);
+            (s.solution, s.c, s.w)
         } else {
-            0.0
+            let c = self.t2_over_l[i - 1] * onset + 2.0 * th - th_prev;
+            let w = if roma {
+                self.kp_eff * onset.abs() * (-p.roma.ke * th.abs()).exp()
+            } else {
+                0.0
+            };
+            (solve_tracking(b, c, w, &k, self.prev_target[i]), c, w)
         };
-        let s = solve_tracking(b, c, w, &k, self.prev_target[i]);
         let (x, awf) = if roma {
             let frac = p.washout.software_bound_fraction;
             let (x, acted) =

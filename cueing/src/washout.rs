@@ -4,8 +4,10 @@
 //! [`awf_yaw`], [`awf_pitch_roll`] (3.55–3.58).
 
 use crate::bounds::Interval;
-use crate::filters::{HighPass2, HighPass3, LowPass2, RateLimiter};
+use crate::filters::{FilterError, HighPass2, HighPass3, LowPass2};
 use crate::frames::{Angle, MotionInput, G0};
+#[cfg(test)]
+use crate::params::TILT_ONSET_THRESHOLD_MPS2;
 use crate::params::{CueingParams, ParamError};
 use crate::roma::braking_step;
 
@@ -19,8 +21,9 @@ pub struct ClwfOutput {
     pub onset_unscaled: [f64; 2],
     /// Low-passed specific force `â_lp`, x and y, m/s².
     pub sustained: [f64; 2],
-    /// Rate-limited tilt-coordination angles, pitch and roll, rad
-    /// (pitch `−k_s·â_x,lp/g`, roll `+k_s·â_y,lp/g`).
+    /// Rate- and acceleration-limited tilt-coordination angles, pitch and
+    /// roll, rad (pitch `−k_s·â_x,lp/g`, roll `+k_s·â_y,lp/g`; see
+    /// [`TiltLimiter`]).
     pub tilt: [f64; 2],
     /// Body rates mapped to Euler rates at the current cockpit pose, then
     /// high-passed, `[yaw, pitch, roll]`, rad/s.
@@ -59,7 +62,7 @@ pub struct Clwf {
     ks_over_g: f64,
     onset: [HighPass3; 2],
     sustained: [LowPass2; 2],
-    tilt: [RateLimiter; 2],
+    tilt: [TiltLimiter; 2],
     rate_hp: [HighPass2; 3],
     attitude: [f64; 3],
 }
@@ -79,8 +82,11 @@ impl Clwf {
         .map_err(f("onset.hp_freq_rad_s"))?;
         let lp = LowPass2::new(p.tilt.lp_freq_rad_s, p.tilt.lp_damping, t)
             .map_err(f("tilt.lp_freq_rad_s"))?;
-        let rl =
-            RateLimiter::new(p.tilt.rate_limit_rad_s, t).map_err(f("tilt.rate_limit_rad_s"))?;
+        let tilt = |l: f64| {
+            TiltLimiter::new(p.tilt.rate_limit_rad_s, p.tilt.accel_limit_for(l), t)
+                .map_err(f("tilt.accel_limit_rad_s2"))
+        };
+        let tilt = [tilt(p.head_height_pitch_m)?, tilt(p.head_height_roll_m)?];
         let hp_pr = HighPass2::new(
             p.rotation.pitch_roll_hp_freq_rad_s,
             p.rotation.hp_damping,
@@ -95,7 +101,7 @@ impl Clwf {
             ks_over_g: p.tilt.ks / G0,
             onset: [onset; 2],
             sustained: [lp; 2],
-            tilt: [rl; 2],
+            tilt,
             rate_hp: [hp_y, hp_pr, hp_pr],
             attitude: [0.0; 3],
         })
@@ -176,6 +182,100 @@ impl Clwf {
     }
 }
 
+/// A second-order rate limiter for tilt coordination (docs/design.md §5):
+/// the output follows its target with `|θ̇| ≤ ω_max` and `|θ̈| ≤ α_max`, so a
+/// tilt is neither felt as a rotation (rate below the tilt-rate threshold,
+/// ≈ 3°/s, Groen & Bles 2004) nor as a linear onset (`ℓ·α_max` below the
+/// otoliths' threshold).
+///
+/// Per step with `r = ω_max·T`, `a = α_max·T²`, target `u` and its change
+/// `u̇·T` since the last step, the wanted step is `u̇·T + sign(e)·s(|e|)`
+/// (`e = u − θ`, `s` = [`braking_step`]: the largest step after which
+/// braking at `a` still stops on a still target), clamped to `±r` and to the
+/// previous step `± a`. Both bounds hold on every step whatever the target
+/// does; the target is reached without overshoot when it stands still.
+///
+/// ```
+/// use cueing::washout::TiltLimiter;
+/// let mut t = TiltLimiter::new(0.05, 0.2, 0.01).unwrap();
+/// let (mut x0, mut x1) = (0.0, 0.0);
+/// for _ in 0..1000 {
+///     let x = t.step(0.1);
+///     assert!((x - x1).abs() <= 0.05 * 0.01 + 1e-15);
+///     assert!((x - 2.0 * x1 + x0).abs() <= 0.2 * 1e-4 + 1e-15);
+///     (x0, x1) = (x1, x);
+/// }
+/// assert!((x1 - 0.1).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltLimiter {
+    /// Largest step, rad.
+    max_step: f64,
+    /// Largest change of the step, rad.
+    accel_step: f64,
+    /// Output θ_k, rad.
+    y: f64,
+    /// Last step θ_k − θ_(k−1), rad.
+    v: f64,
+    /// Last target, rad (`None` before the first step).
+    last_target: Option<f64>,
+}
+
+impl TiltLimiter {
+    /// A limiter for `rate` (rad/s) and `accel` (rad/s²) at period `period`
+    /// (s), at rest at 0.
+    pub fn new(rate: f64, accel: f64, period: f64) -> Result<Self, FilterError> {
+        if !(period.is_finite() && period > 0.0) {
+            return Err(FilterError::Period(period));
+        }
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(FilterError::Rate(rate));
+        }
+        if !(accel.is_finite() && accel > 0.0) {
+            return Err(FilterError::Rate(accel));
+        }
+        Ok(Self {
+            max_step: rate * period,
+            accel_step: accel * period * period,
+            y: 0.0,
+            v: 0.0,
+            last_target: None,
+        })
+    }
+
+    /// Advances one period toward `u` (rad); returns the limited output, rad.
+    #[inline]
+    pub fn step(&mut self, u: f64) -> f64 {
+        let drift = self.last_target.map_or(0.0, |p| u - p);
+        self.last_target = Some(u);
+        let e = u - self.y;
+        let pull = braking_step(e.abs(), self.accel_step).copysign(e);
+        let want = (drift + pull).clamp(-self.max_step, self.max_step);
+        let a = self.accel_step;
+        let v = want.clamp(self.v - a, self.v + a);
+        self.y += v;
+        self.v = v;
+        self.y
+    }
+
+    /// The current output, rad.
+    pub fn value(&self) -> f64 {
+        self.y
+    }
+
+    /// The largest change per step, rad.
+    pub fn max_step(&self) -> f64 {
+        self.max_step
+    }
+
+    /// At rest at `y` (rad).
+    pub fn reset_to(&mut self, y: f64) {
+        self.y = y;
+        self.v = 0.0;
+        self.last_target = None;
+    }
+}
+
 /// Yaw washout (3.54): when `|ω̂_z,hp| ≤ ω_z,indiff`, the yaw target is a step
 /// toward home at the indifference rate; otherwise `None` (ROMA's yaw target
 /// `θ_z,k + T·ω̂_z,hp` stands).
@@ -252,5 +352,94 @@ pub fn awf_pitch_roll(theta_k: f64, proposal: f64, soft_lo: f64, soft_hi: f64) -
         (theta_k, true)
     } else {
         (proposal, false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::Vec3;
+
+    /// A step of sustained specific force, forward and sideways, through the
+    /// whole CLWF: the tilt's own head onset `ℓ·θ̈` never exceeds the
+    /// linear threshold, its rate never exceeds 3°/s, and it reaches the
+    /// steady tilt `k_s·a/g`.
+    #[test]
+    fn tilt_of_a_sustained_step_is_below_both_thresholds_and_arrives() {
+        for (lp, lr) in [(0.9, 0.9), (1.2, 0.7)] {
+            let p = CueingParams {
+                head_height_pitch_m: lp,
+                head_height_roll_m: lr,
+                ..CueingParams::default()
+            };
+            let t = p.period_s;
+            let mut f = Clwf::new(&p).unwrap();
+            let rest = MotionInput {
+                specific_force: Vec3::new(0.0, 0.0, G0),
+                angular_velocity: Vec3::zeros(),
+            };
+            f.start(&rest);
+            let (ax, ay) = (2.0, -1.5);
+            let push = MotionInput {
+                specific_force: Vec3::new(ax, ay, G0),
+                ..rest
+            };
+            let rate_max = 3f64.to_radians();
+            let mut hist = [[0.0f64; 2]; 2]; // θ_(k−1), θ_k per axis
+            let (mut max_onset, mut max_rate) = ([0.0f64; 2], 0.0f64);
+            let mut last = [0.0; 2];
+            for _ in 0..3000 {
+                let out = f.step(&push, 0.0, 0.0);
+                for ax_i in 0..2 {
+                    let th = out.tilt[ax_i];
+                    let l = [lp, lr][ax_i];
+                    let acc = (th - 2.0 * hist[1][ax_i] + hist[0][ax_i]) / (t * t);
+                    max_onset[ax_i] = max_onset[ax_i].max(l * acc.abs());
+                    max_rate = max_rate.max((th - hist[1][ax_i]).abs() / t);
+                    hist[0][ax_i] = hist[1][ax_i];
+                    last[ax_i] = th;
+                }
+                hist[1] = last;
+            }
+            for o in max_onset {
+                assert!(o <= TILT_ONSET_THRESHOLD_MPS2 * (1.0 + 1e-9), "onset {o}");
+                // The limit is used, not left idle (a test that could not fail).
+                assert!(o > 0.5 * TILT_ONSET_THRESHOLD_MPS2, "onset {o}");
+            }
+            assert!(max_rate <= rate_max * (1.0 + 1e-9), "rate {max_rate}");
+            assert!((last[0] + ax / G0).abs() < 1e-6, "pitch tilt {}", last[0]);
+            assert!((last[1] - ay / G0).abs() < 1e-6, "roll tilt {}", last[1]);
+        }
+    }
+
+    #[test]
+    fn configured_tilt_accel_limit_is_used_and_validated() {
+        let mut p = CueingParams::default();
+        p.tilt.accel_limit_rad_s2 = Some(0.05);
+        let mut f = Clwf::new(&p).unwrap();
+        let rest = MotionInput {
+            specific_force: Vec3::new(0.0, 0.0, G0),
+            angular_velocity: Vec3::zeros(),
+        };
+        f.start(&rest);
+        let push = MotionInput {
+            specific_force: Vec3::new(3.0, 0.0, G0),
+            ..rest
+        };
+        let t = p.period_s;
+        let (mut a, mut b) = (0.0, 0.0);
+        let mut max_acc = 0.0f64;
+        for _ in 0..2000 {
+            let x = f.step(&push, 0.0, 0.0).tilt[0];
+            max_acc = max_acc.max(((x - 2.0 * b + a) / (t * t)).abs());
+            (a, b) = (b, x);
+        }
+        assert!(
+            max_acc <= 0.05 * (1.0 + 1e-9) && max_acc > 0.04,
+            "{max_acc}"
+        );
+        p.tilt.accel_limit_rad_s2 = Some(-1.0);
+        let e = Clwf::new(&p).unwrap_err().to_string();
+        assert!(e.contains("tilt.accel_limit_rad_s2"), "{e}");
     }
 }

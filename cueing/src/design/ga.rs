@@ -114,6 +114,36 @@ pub fn minimise_ga(
     mut cost: impl FnMut(&[f64]) -> f64,
     bounds: &[(f64, f64)],
     cfg: &GaConfig,
+    on_generation: impl FnMut(&Generation),
+) -> Result<GaResult, GaError> {
+    minimise_ga_batch(
+        |xs| xs.iter().map(|x| cost(x)).collect(),
+        bounds,
+        cfg,
+        on_generation,
+    )
+}
+
+/// [`minimise_ga`] with each generation's candidates scored in one call:
+/// `cost_batch` gets the candidates (units of the bounds) and returns their
+/// costs in the same order, so a caller can score them in parallel. The
+/// generator draws every candidate of a generation before any is scored and
+/// never depends on how they were scored, so the run equals
+/// [`minimise_ga`]'s whatever order or threads the costs are computed in.
+///
+/// ```
+/// use cueing::design::{minimise_ga, minimise_ga_batch, GaConfig};
+/// let f = |x: &[f64]| (x[0] - 0.3).powi(2) + x[1].abs();
+/// let b = [(-2.0, 2.0), (-2.0, 2.0)];
+/// let cfg = GaConfig { generations: 10, ..GaConfig::default() };
+/// let one = minimise_ga(f, &b, &cfg, |_| {}).unwrap();
+/// let batch = minimise_ga_batch(|xs| xs.iter().map(|x| f(x)).collect(), &b, &cfg, |_| {}).unwrap();
+/// assert_eq!(one, batch);
+/// ```
+pub fn minimise_ga_batch(
+    mut cost_batch: impl FnMut(&[Vec<f64>]) -> Vec<f64>,
+    bounds: &[(f64, f64)],
+    cfg: &GaConfig,
     mut on_generation: impl FnMut(&Generation),
 ) -> Result<GaResult, GaError> {
     check(cfg, bounds)?;
@@ -129,14 +159,25 @@ pub fn minimise_ga(
     let score = |c: f64| if c.is_nan() { f64::INFINITY } else { c };
     let mut evaluations = 0;
     // Genes live in [0, 1] per parameter.
-    let mut pop: Vec<(Vec<f64>, f64)> = (0..n)
-        .map(|_| {
-            let z: Vec<f64> = (0..dim).map(|_| rng.gen::<f64>()).collect();
-            let c = score(cost(&to_x(&z)));
-            evaluations += 1;
-            (z, c)
-        })
+    let mut evaluate = |genes: Vec<Vec<f64>>| -> Vec<(Vec<f64>, f64)> {
+        let xs: Vec<Vec<f64>> = genes.iter().map(|z| to_x(z)).collect();
+        let costs = cost_batch(&xs);
+        assert_eq!(
+            costs.len(),
+            xs.len(),
+            "cost_batch returns one cost per candidate"
+        );
+        evaluations += xs.len();
+        genes
+            .into_iter()
+            .zip(costs)
+            .map(|(z, c)| (z, score(c)))
+            .collect()
+    };
+    let genes: Vec<Vec<f64>> = (0..n)
+        .map(|_| (0..dim).map(|_| rng.gen::<f64>()).collect())
         .collect();
+    let mut pop = evaluate(genes);
     let mut history = Vec::with_capacity(cfg.generations + 1);
     let mut best = best_of(&pop).clone();
     let mut report = |g: usize, pop: &[(Vec<f64>, f64)], best: &(Vec<f64>, f64)| {
@@ -162,7 +203,8 @@ pub fn minimise_ga(
         let shrink = 1.0 - (g - 1) as f64 / cfg.generations as f64;
         let sigma = cfg.mutation_scale * shrink * shrink;
         let mut next: Vec<(Vec<f64>, f64)> = pop[..cfg.elitism.min(n)].to_vec();
-        while next.len() < n {
+        let mut children = Vec::with_capacity(n - next.len());
+        while next.len() + children.len() < n {
             let a = tournament(&pop, cfg.tournament, &mut rng);
             let b = tournament(&pop, cfg.tournament, &mut rng);
             let mut child = pop[a].0.clone();
@@ -181,10 +223,9 @@ pub fn minimise_ga(
                 }
                 *gene = gene.clamp(0.0, 1.0);
             }
-            let c = score(cost(&to_x(&child)));
-            evaluations += 1;
-            next.push((child, c));
+            children.push(child);
         }
+        next.extend(evaluate(children));
         pop = next;
         let gen_best = best_of(&pop);
         if gen_best.1 < best.1 {

@@ -19,7 +19,7 @@ pub mod problem;
 pub mod weights;
 
 pub use brent::{brent, golden_section, Minimum};
-pub use ga::{minimise_ga, GaConfig, GaError, GaResult, Generation};
+pub use ga::{minimise_ga, minimise_ga_batch, GaConfig, GaError, GaResult, Generation};
 pub use indices::{sweep_spread_angle, DesignInputs, Indices};
 pub use problem::{DesignError, DesignParam, DesignProblem, ParamBound};
 pub use weights::{Percentages, SymmetryScale, Weights, WeightsError};
