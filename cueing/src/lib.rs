@@ -17,6 +17,7 @@ pub mod frames;
 pub mod kinematics;
 pub mod limiter;
 pub mod params;
+pub mod perception;
 pub mod roma;
 pub mod stage;
 pub mod washout;
