@@ -30,7 +30,7 @@ enum Command {
     Cue(cmd::cue::CueArgs),
     /// Print or check a cabinet configuration.
     Config(cmd::config::ConfigArgs),
-    /// Tune an aircraft's motion profile with the GA on its scripted flights.
+    /// Tune an aircraft's motion profile with the GA on the training flights, scored on the held-out ones.
     Tune(cmd::tune::TuneArgs),
     /// The cabinet runtime: fly in real time and drive the seat over a serial port.
     Run(cmd::run::RunArgs),

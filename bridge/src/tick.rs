@@ -59,6 +59,7 @@ pub fn algorithm_name(a: Algorithm) -> &'static str {
     match a {
         Algorithm::Roma => "roma",
         Algorithm::Clwf => "clwf",
+        Algorithm::RomaAccel => "roma-accel",
     }
 }
 

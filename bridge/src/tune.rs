@@ -1,43 +1,145 @@
-//! Tuning a motion profile's cueing parameters with the project's GA.
+//! Tuning a motion profile's cueing parameters with the project's GA
+//! (docs/design.md §5, "the tuning method").
 //!
-//! The dissertation gives no filter break frequencies, `K_p`, `K_e` or onset
-//! gain, and the onset term only helps when they fit the workspace
-//! (SPEC 5.1). [`tune`] searches them with [`cueing::design::minimise_ga`]
-//! on recorded flights (the scripted flights of the aircraft, flown once),
-//! against the documented [`Objective`]. Tuning never relaxes a limit: the
-//! bounds, rates and accelerations of the cabinet are not among the
-//! parameters, and every candidate runs through the same limiter.
+//! The dissertation gives no filter break frequencies, weights or onset
+//! gain, and the onset term only helps when they fit the workspace. [`tune`]
+//! searches them with [`cueing::design::minimise_ga_batch`] on the
+//! **training** flights of `scripts/flights.toml` ([`read_manifest`]) and
+//! scores the result, and the start, on the **held-out** flights, which the
+//! search never sees. Candidates of a generation are scored in parallel
+//! (rayon); each candidate's score is computed by one thread in a fixed
+//! order, so a run gives the same bits whatever the number of threads.
+//!
+//! What is tuned ([`tuned_params`]): the onset channel (gain, high-pass and
+//! washout break frequencies), the tilt scale, the rotation channel's
+//! high-pass break frequencies, the yaw washout's return rate (at most the
+//! default 2°/s), the pitch/roll acceleration
+//! bound of the cabinet — which may only **tighten** ([`apply`] caps it at
+//! the cabinet's value) — and `roma`'s weights `K_p`, `K_e`; for
+//! `roma-accel`, its own `K_p`, `K_e` and pull frequency on top of the
+//! shared values the profile has (tuned with `roma`), so one profile serves
+//! both algorithms. No other limit
+//! is among them, the tilt's rate and acceleration limits (perception
+//! thresholds) included, and every candidate runs through the same limiter.
 //!
 //! # Objective
 //!
-//! For each flight and each segment with onset content, the **relative
-//! onset error** of ROMA
+//! Each flight is flown by the candidate and scored through the perception
+//! models (docs/design.md §7, [`flight_metrics`]): per segment, the seat's
+//! combined perceived score `P_seat` and the still seat's `P_still` (the
+//! aircraft's motion perceived against a seat that never moves). Over every
+//! segment with `P_still > 0` of every flight,
 //!
 //! ```text
-//! e = sqrt( Σ_k ‖o_k − r_k‖² / Σ_k ‖r_k‖² )
+//! cost = mean(P_seat / P_still)
+//!      + above_still_weight · mean(max(0, P_seat / P_still − 1))
+//!      + false_cue_weight   · max(0, false-cue fraction − false_cue_allowance)
+//!      + head_bound_weight  · fraction of ticks whose sent head onset is above the bound
+//!      + limiter_weight     · fraction of ticks on which the last limiter acted
 //! ```
 //!
-//! where `o` is the onset acceleration the sent motion delivers at the head
-//! (x and y) and `r` the reference: the vehicle's specific force through the
-//! cabinet's *untuned* onset high-pass, unscaled — a fixed reference, so a
-//! candidate cannot improve its score by changing what it is scored against.
-//! `e = 1` is the still seat; `e < 1` is better than not moving. A segment
-//! has onset content when `sqrt(mean ‖r‖²)` exceeds
-//! [`Objective::onset_threshold_mps2`]. The cost is the mean of `e` over
-//! those segments, plus `false_cue_weight` times the fraction of their ticks
-//! with a wrong-sign cue (both `|r|` and `|o|` above the threshold on an
-//! axis, with opposite signs), plus `unreachable_weight` times the fraction
-//! of all ticks on which the cueing planned a pose outside the workspace (a
-//! candidate that leans on the controller's edge projection is not a good
-//! one, however small its onset error).
+//! A ratio of 1 is the still seat; below 1 the seat is better than not
+//! moving. The false-cue fraction is the share of all ticks on which the
+//! seat's perceived signal is above threshold on some channel while the
+//! aircraft's is below it, or both are above with opposite signs; up to
+//! `false_cue_allowance` (1 %) of ticks costs nothing.
 
 use crate::config::CabinetConfig;
 use crate::fdm::VehicleSample;
 use crate::pipeline::CueingRun;
 use crate::tick::TickRecord;
-use cueing::design::{minimise_ga, GaConfig, GaError, Generation};
-use cueing::{Algorithm, CueingParams};
-use serde::Serialize;
+use cueing::design::{minimise_ga_batch, GaConfig, GaError, Generation};
+use cueing::perception::{dead_zone, head_motion, HeadMotion, PerceptionParams, Vestibular};
+use cueing::{Algorithm, CueingParams, EulerPose};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a tuning cannot start.
+#[derive(Debug, Error)]
+pub enum TuneError {
+    /// The manifest could not be read.
+    #[error("reading {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The manifest is not valid.
+    #[error("{path}: {message}")]
+    Manifest {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The algorithm has no tuned parameters.
+    #[error("algorithm {0:?} cannot be tuned (roma and roma-accel can)")]
+    Algorithm(Algorithm),
+    /// The GA refused its settings.
+    #[error(transparent)]
+    Ga(#[from] GaError),
+}
+
+/// Which set a flight belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FlightSet {
+    /// Tuned on.
+    Train,
+    /// Only reported on.
+    Heldout,
+}
+
+/// One entry of `scripts/flights.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlightEntry {
+    /// The script: a path relative to the repository root, or
+    /// `jsbsim:PATH` inside JSBSim's data root.
+    pub script: String,
+    /// The aircraft it flies.
+    pub aircraft: String,
+    /// Train or held-out.
+    pub set: FlightSet,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Manifest {
+    flight: Vec<FlightEntry>,
+}
+
+/// Reads a flights manifest (`[[flight]]` tables of script, aircraft, set).
+pub fn read_manifest(path: &Path) -> Result<Vec<FlightEntry>, TuneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| TuneError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_manifest(&text, path)
+}
+
+/// Parses a flights manifest's text (`path` for messages).
+pub fn parse_manifest(text: &str, path: &Path) -> Result<Vec<FlightEntry>, TuneError> {
+    let m: Manifest = toml::from_str(text).map_err(|e| TuneError::Manifest {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(m.flight)
+}
+
+/// The file a manifest's script names: `jsbsim:REL` is `REL` inside
+/// `jsbsim_root`; anything else is relative to `repo_root`.
+pub fn resolve_script(script: &str, repo_root: &Path, jsbsim_root: &Path) -> PathBuf {
+    match script.strip_prefix("jsbsim:") {
+        Some(rel) => jsbsim_root.join(rel),
+        None => repo_root.join(script),
+    }
+}
 
 /// One tunable cueing parameter and its search range.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -53,59 +155,64 @@ pub struct TunedParam {
     pub log: bool,
 }
 
-/// The parameters [`tune`] searches, with their ranges.
-pub const TUNED: [TunedParam; 6] = [
-    TunedParam {
-        name: "onset.gain",
-        lo: 0.05,
-        hi: 1.0,
-        log: false,
-    },
-    TunedParam {
-        name: "onset.hp_freq_rad_s",
-        lo: 0.5,
-        hi: 6.0,
-        log: false,
-    },
-    TunedParam {
-        name: "onset.washout_freq_rad_s",
-        lo: 0.05,
-        hi: 2.0,
-        log: false,
-    },
-    TunedParam {
-        name: "roma.kp",
-        lo: 1.0,
-        hi: 5.0,
-        log: true,
-    },
-    TunedParam {
-        name: "roma.ke",
-        lo: 0.0,
-        hi: 30.0,
-        log: false,
-    },
-    TunedParam {
-        name: "limits.pitch_roll_accel_rad_s2",
-        lo: 0.2,
-        hi: 6.0,
-        log: false,
-    },
+const fn param(name: &'static str, lo: f64, hi: f64, log: bool) -> TunedParam {
+    TunedParam { name, lo, hi, log }
+}
+
+/// `roma`'s parameters: the onset, tilt and rotation channels, the yaw
+/// return rate, the acceleration bound, and ROMA's weights.
+const ROMA: [TunedParam; 10] = [
+    param("onset.gain", 0.05, 1.0, false),
+    param("onset.hp_freq_rad_s", 0.5, 6.0, false),
+    param("onset.washout_freq_rad_s", 0.05, 2.0, false),
+    param("tilt.ks", 0.0, 1.0, false),
+    param("rotation.pitch_roll_hp_freq_rad_s", 0.2, 4.0, false),
+    param("rotation.yaw_hp_freq_rad_s", 0.1, 3.0, false),
+    // 0.3°/s to 2°/s: at most the default (the yaw canal threshold is 1.5°/s).
+    param("washout.yaw_indifference_rad_s", 0.005, 0.035, false),
+    param("limits.pitch_roll_accel_rad_s2", 0.2, 6.0, false),
+    param("roma.kp", 0.0, 5.0, true),
+    param("roma.ke", 0.0, 30.0, false),
 ];
 
-/// Sets the tuned parameters of `p` from a GA vector (search units).
+/// `roma-accel`'s parameters: its own only; the shared ones are the
+/// profile's (tuned with `roma`), so one profile serves both.
+const ROMA_ACCEL: [TunedParam; 3] = [
+    param("roma_accel.kp", -1.0, 2.0, true),
+    param("roma_accel.ke", 0.0, 30.0, false),
+    param("roma_accel.pull_freq_rad_s", 0.2, 4.0, false),
+];
+
+/// The parameters [`tune`] searches for `algorithm`, with their ranges, or
+/// `None` for an algorithm that is not tuned.
+pub fn tuned_params(algorithm: Algorithm) -> Option<&'static [TunedParam]> {
+    match algorithm {
+        Algorithm::Roma => Some(&ROMA),
+        Algorithm::RomaAccel => Some(&ROMA_ACCEL),
+        _ => None,
+    }
+}
+
+/// Sets the parameters `tuned` of `p` from a GA vector (search units).
 ///
 /// The acceleration bound may only tighten: it is capped at the value `p`
 /// had (the cabinet's), so tuning never relaxes a limit.
-pub fn apply(p: &mut CueingParams, x: &[f64]) {
-    for (t, v) in TUNED.iter().zip(x) {
+pub fn apply(p: &mut CueingParams, tuned: &[TunedParam], x: &[f64]) {
+    for (t, v) in tuned.iter().zip(x) {
         let v = if t.log { 10f64.powf(*v) } else { *v };
         match t.name {
             "onset.gain" => p.onset.gain = v,
             "onset.hp_freq_rad_s" => p.onset.hp_freq_rad_s = v,
             "onset.washout_freq_rad_s" => p.onset.washout_freq_rad_s = v,
+            "tilt.ks" => p.tilt.ks = v,
+            "rotation.pitch_roll_hp_freq_rad_s" => p.rotation.pitch_roll_hp_freq_rad_s = v,
+            "rotation.yaw_hp_freq_rad_s" => p.rotation.yaw_hp_freq_rad_s = v,
+            "washout.yaw_indifference_rad_s" => p.washout.yaw_indifference_rad_s = v,
             "roma.kp" => p.roma.kp = v,
             "roma.ke" => p.roma.ke = v,
+            "roma_accel.kp" => p.roma_accel.kp = v,
+            "roma_accel.ke" => p.roma_accel.ke = v,
+            "roma_accel.pull_freq_rad_s" => p.roma_accel.pull_freq_rad_s = v,
             "limits.pitch_roll_accel_rad_s2" => {
                 p.limits.pitch_roll_accel_rad_s2 = v.min(p.limits.pitch_roll_accel_rad_s2)
             }
@@ -114,40 +221,61 @@ pub fn apply(p: &mut CueingParams, x: &[f64]) {
     }
 }
 
-/// The values of the tuned parameters of `p`, as `(name, value)`.
-pub fn values(p: &CueingParams) -> Vec<(&'static str, f64)> {
-    vec![
-        ("onset.gain", p.onset.gain),
-        ("onset.hp_freq_rad_s", p.onset.hp_freq_rad_s),
-        ("onset.washout_freq_rad_s", p.onset.washout_freq_rad_s),
-        ("roma.kp", p.roma.kp),
-        ("roma.ke", p.roma.ke),
-        (
-            "limits.pitch_roll_accel_rad_s2",
-            p.limits.pitch_roll_accel_rad_s2,
-        ),
-    ]
+/// The values (in their units) of the parameters `tuned` in `p`, as
+/// `(name, value)`.
+pub fn values(p: &CueingParams, tuned: &[TunedParam]) -> Vec<(&'static str, f64)> {
+    tuned
+        .iter()
+        .map(|t| {
+            let v = match t.name {
+                "onset.gain" => p.onset.gain,
+                "onset.hp_freq_rad_s" => p.onset.hp_freq_rad_s,
+                "onset.washout_freq_rad_s" => p.onset.washout_freq_rad_s,
+                "tilt.ks" => p.tilt.ks,
+                "rotation.pitch_roll_hp_freq_rad_s" => p.rotation.pitch_roll_hp_freq_rad_s,
+                "rotation.yaw_hp_freq_rad_s" => p.rotation.yaw_hp_freq_rad_s,
+                "washout.yaw_indifference_rad_s" => p.washout.yaw_indifference_rad_s,
+                "roma.kp" => p.roma.kp,
+                "roma.ke" => p.roma.ke,
+                "roma_accel.kp" => p.roma_accel.kp,
+                "roma_accel.ke" => p.roma_accel.ke,
+                "roma_accel.pull_freq_rad_s" => p.roma_accel.pull_freq_rad_s,
+                "limits.pitch_roll_accel_rad_s2" => p.limits.pitch_roll_accel_rad_s2,
+                other => unreachable!("no such tuned parameter {other}"),
+            };
+            (t.name, v)
+        })
+        .collect()
 }
 
-/// The weights of the objective.
+/// The weights of the objective (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Objective {
-    /// Reference onset RMS above which a segment counts, m/s². Default 0.1
-    /// (about the otoliths' threshold for linear acceleration).
-    pub onset_threshold_mps2: f64,
-    /// Weight of the wrong-sign cue fraction, dimensionless. Default 2.
+    /// Weight of the mean excess of a segment's perceived-score ratio over
+    /// the still seat's, dimensionless. Default 1.
+    pub above_still_weight: f64,
+    /// Weight of the false-cue fraction above the allowance,
+    /// dimensionless. Default 20.
     pub false_cue_weight: f64,
-    /// Weight of the fraction of ticks with an unreachable planned pose,
-    /// dimensionless. Default 10.
-    pub unreachable_weight: f64,
+    /// Fraction of ticks with a perception false cue that costs nothing,
+    /// dimensionless. Default 0.01 (the target).
+    pub false_cue_allowance: f64,
+    /// Weight of the fraction of ticks whose sent head onset is above the
+    /// bound, dimensionless. Default 50.
+    pub head_bound_weight: f64,
+    /// Weight of the fraction of ticks on which the last limiter acted,
+    /// dimensionless. Default 50.
+    pub limiter_weight: f64,
 }
 
 impl Default for Objective {
     fn default() -> Self {
         Self {
-            onset_threshold_mps2: 0.1,
-            false_cue_weight: 2.0,
-            unreachable_weight: 10.0,
+            above_still_weight: 1.0,
+            false_cue_weight: 20.0,
+            false_cue_allowance: 0.01,
+            head_bound_weight: 50.0,
+            limiter_weight: 50.0,
         }
     }
 }
@@ -155,59 +283,166 @@ impl Default for Objective {
 /// One recorded flight for tuning.
 #[derive(Debug, Clone)]
 pub struct TuneFlight {
-    /// A name for messages (the script's file name).
+    /// A name for messages (the script).
     pub name: String,
     /// The JSBSim samples, one per step.
     pub samples: Vec<VehicleSample>,
 }
 
-/// The score of one parameter set.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Score {
-    /// The cost (see the module docs).
-    pub cost: f64,
-    /// Mean relative onset error over the onset segments (1 = still seat).
-    pub mean_relative_onset_error: f64,
-    /// Fraction of onset-segment ticks with a wrong-sign cue.
-    pub wrong_sign_fraction: f64,
-    /// Fraction of all ticks whose planned pose was out of reach.
-    pub unreachable_fraction: f64,
-    /// Onset segments scored.
-    pub segments: usize,
+/// What the objective needs from one flight flown by one seat.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightMetrics {
+    /// Per segment: `(segment, seat's perceived score, still seat's)`,
+    /// dimensionless (multiples of the thresholds), by segment number.
+    pub segments: Vec<(u32, f64, f64)>,
+    /// Ticks with a perception false cue.
+    pub false_cue_ticks: usize,
+    /// Ticks whose sent head onset `ℓ·θ̈` exceeds `ℓ·α_bound`
+    /// (relative tolerance 1e-9).
+    pub head_bound_ticks: usize,
+    /// Ticks on which the last limiter acted.
+    pub limited_ticks: usize,
+    /// Ticks scored.
+    pub ticks: usize,
 }
 
-fn run_roma(
+/// Per-segment sums: squared dead-zoned errors of the six channels (seat,
+/// still seat), ticks.
+#[derive(Default)]
+struct SegmentSums {
+    seat: [f64; 6],
+    still: [f64; 6],
+    n: f64,
+}
+
+fn combined(sq: &[f64; 6], n: f64, thr: &[f64; 6]) -> f64 {
+    let s: f64 = sq.iter().zip(thr).map(|(e, t)| e / n / (t * t)).sum();
+    (s / 6.0).sqrt()
+}
+
+/// Scores one flight's ticks of one seat through the perception models
+/// (docs/design.md §7): per segment, each channel's error after the
+/// threshold dead-zone `sign(e)·max(|e| − thr, 0)`, RMS, divided by the
+/// threshold, combined as the root mean square over the six channels
+/// (specific force x, y, z; angular velocity roll, pitch, yaw); the still
+/// seat alike.
+pub fn flight_metrics(cab: &CabinetConfig, ticks: &[TickRecord]) -> FlightMetrics {
+    let p = &cab.cueing;
+    let t = p.period_s;
+    let perc = PerceptionParams::default();
+    let thr_f = perc.thresholds.specific_force_mps2;
+    let thr_w = perc.thresholds.angular_velocity_rad_s;
+    let thr = [thr_f[0], thr_f[1], thr_f[2], thr_w[0], thr_w[1], thr_w[2]];
+    let new = || Vestibular::new(&perc, t).expect("default perception parameters are valid");
+    let (mut aircraft, mut seat, mut still) = (new(), new(), new());
+    let mut sums: BTreeMap<u32, SegmentSums> = BTreeMap::new();
+    let (mut hist, mut false_cues, mut head, mut limited) = (None, 0, 0, 0);
+    let bound = [
+        p.head_height_pitch_m * p.limits.pitch_roll_accel_rad_s2 * (1.0 + 1e-9),
+        p.head_height_roll_m * p.limits.pitch_roll_accel_rad_s2 * (1.0 + 1e-9),
+    ];
+    for r in ticks {
+        let o = &r.out;
+        let pose = o.sent_pose;
+        let (prev, prev2): (EulerPose, EulerPose) = hist.unwrap_or((pose, pose));
+        hist = Some((pose, prev));
+        let hm = head_motion(
+            &pose,
+            &prev,
+            &prev2,
+            t,
+            p.head_height_pitch_m,
+            p.head_height_roll_m,
+        );
+        let a = aircraft.step(&o.input.specific_force, &o.input.angular_velocity);
+        let s = seat.step(&hm.specific_force, &hm.angular_velocity);
+        let st = still.step(
+            &HeadMotion::STILL.specific_force,
+            &HeadMotion::STILL.angular_velocity,
+        );
+        let chan = |x: &cueing::perception::Perceived| {
+            let (f, w) = (x.specific_force, x.angular_velocity);
+            [f.x, f.y, f.z, w.x, w.y, w.z]
+        };
+        let (a, s, st) = (chan(&a), chan(&s), chan(&st));
+        let acc = sums.entry(r.segment).or_default();
+        let mut false_cue = false;
+        for c in 0..6 {
+
+            acc.seat[c] += dead_zone(s[c] - a[c], thr[c]).powi(2);
+            acc.still[c] += dead_zone(st[c] - a[c], thr[c]).powi(2);
+            let (sa, aa) = (s[c].abs() > thr[c], a[c].abs() > thr[c]);
+            false_cue |= (sa && !aa) || (sa && aa && s[c].signum() != a[c].signum());
+        }
+        acc.n += 1.0;
+        false_cues += false_cue as usize;
+        head += (o.onset_sent[0].abs() > bound[0] || o.onset_sent[1].abs() > bound[1]) as usize;
+        limited += o.limited as usize;
+    }
+    FlightMetrics {
+        segments: sums
+            .iter()
+            .map(|(k, v)| (*k, combined(&v.seat, v.n, &thr), combined(&v.still, v.n, &thr)))
+            .collect(),
+        false_cue_ticks: false_cues,
+        head_bound_ticks: head,
+        limited_ticks: limited,
+        ticks: ticks.len(),
+    }
+}
+
+/// The score of one parameter set on a set of flights.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Score {
+    /// The cost (see the module docs); infinite for invalid parameters.
+    pub cost: f64,
+    /// Mean over the scored segments of the seat's perceived score over the
+    /// still seat's (1 = the still seat).
+    pub mean_ratio: f64,
+    /// The largest such ratio.
+    pub worst_ratio: f64,
+    /// Segments scored (still seat's perceived score above 0).
+    pub segments: usize,
+    /// Segments whose ratio is above 1 (the seat worse than a still one).
+    pub segments_above_still: usize,
+    /// Fraction of all ticks with a perception false cue.
+    pub false_cue_fraction: f64,
+    /// Fraction of all ticks whose sent head onset is above the bound.
+    pub head_bound_fraction: f64,
+    /// Fraction of all ticks on which the last limiter acted.
+    pub limited_fraction: f64,
+}
+
+impl Score {
+    fn invalid() -> Self {
+        Self {
+            cost: f64::INFINITY,
+            mean_ratio: f64::NAN,
+            worst_ratio: f64::NAN,
+            segments: 0,
+            segments_above_still: 0,
+            false_cue_fraction: f64::NAN,
+            head_bound_fraction: f64::NAN,
+            limited_fraction: f64::NAN,
+        }
+    }
+}
+
+/// Flies `f` with `params` on `cabinet` under `params.algorithm`; `None`
+/// when the controller refuses the parameters.
+pub fn fly(
     cabinet: &CabinetConfig,
     params: &CueingParams,
     f: &TuneFlight,
-    out: &mut Vec<TickRecord>,
-) -> bool {
+) -> Option<Vec<TickRecord>> {
     let mut cab = *cabinet;
     cab.cueing = *params;
-    let Ok(mut run) = CueingRun::new(&cab, &[Algorithm::Roma]) else {
-        return false;
-    };
-    out.clear();
+    let mut run = CueingRun::new(&cab, &[params.algorithm]).ok()?;
+    let mut out = Vec::with_capacity(f.samples.len());
     for s in &f.samples {
         run.push(s, |r| out.push(r));
     }
-    true
-}
-
-/// The fixed references of the flights: the unscaled onset high-pass of the
-/// cabinet's own (untuned) cueing, per tick, x and y.
-pub fn references(cabinet: &CabinetConfig, flights: &[TuneFlight]) -> Vec<Vec<[f64; 2]>> {
-    let mut ticks = Vec::new();
-    flights
-        .iter()
-        .map(|f| {
-            run_roma(cabinet, &cabinet.cueing, f, &mut ticks);
-            ticks
-                .iter()
-                .map(|t| t.out.cue.diag.onset_unscaled)
-                .collect()
-        })
-        .collect()
+    Some(out)
 }
 
 /// Scores a parameter set on the flights (see the module docs).
@@ -215,121 +450,131 @@ pub fn score(
     cabinet: &CabinetConfig,
     params: &CueingParams,
     flights: &[TuneFlight],
-    refs: &[Vec<[f64; 2]>],
     obj: &Objective,
 ) -> Score {
-    let mut ticks = Vec::new();
-    let (mut sum_e, mut n_seg, mut wrong, mut n_ticks) = (0.0, 0usize, 0usize, 0usize);
-    let (mut unreachable, mut all_ticks) = (0usize, 0usize);
-    for (f, r) in flights.iter().zip(refs) {
-        if params.validate().is_err()
-            || !run_roma(cabinet, params, f, &mut ticks)
-            || ticks.len() != r.len()
-        {
-            return Score {
-                cost: f64::INFINITY,
-                mean_relative_onset_error: f64::NAN,
-                wrong_sign_fraction: f64::NAN,
-                unreachable_fraction: f64::NAN,
-                segments: 0,
-            };
-        }
-        unreachable += ticks.iter().filter(|t| t.out.ik_failed).count();
-        all_ticks += ticks.len();
-        let nseg = ticks.iter().map(|t| t.segment).max().unwrap_or(0) as usize + 1;
-        // Per segment: Σ‖o − r‖², Σ‖r‖², ticks, wrong-sign ticks.
-        let mut acc = vec![[0.0f64; 4]; nseg];
-        for (t, rk) in ticks.iter().zip(r) {
-            let o = t.out.onset_sent;
-            let a = &mut acc[t.segment as usize];
-            let mut bad = false;
-            for ax in 0..2 {
-                a[0] += (o[ax] - rk[ax]).powi(2);
-                a[1] += rk[ax] * rk[ax];
-                let th = obj.onset_threshold_mps2;
-                bad |= rk[ax].abs() > th && o[ax].abs() > th && o[ax].signum() != rk[ax].signum();
-            }
-            a[2] += 1.0;
-            a[3] += bad as u8 as f64;
-        }
-        for a in acc {
-            if a[2] > 0.0 && (a[1] / a[2]).sqrt() > obj.onset_threshold_mps2 {
-                sum_e += (a[0] / a[1]).sqrt();
-                n_seg += 1;
-                wrong += a[3] as usize;
-                n_ticks += a[2] as usize;
-            }
-        }
+    if params.validate().is_err() {
+        return Score::invalid();
     }
-    let mean_e = if n_seg > 0 { sum_e / n_seg as f64 } else { 0.0 };
-    let wf = if n_ticks > 0 {
-        wrong as f64 / n_ticks as f64
-    } else {
-        0.0
-    };
-    let uf = if all_ticks > 0 {
-        unreachable as f64 / all_ticks as f64
-    } else {
-        0.0
-    };
+    let mut cab = *cabinet;
+    cab.cueing = *params;
+    let (mut ratios, mut fc, mut hb, mut lim, mut n) = (Vec::new(), 0, 0, 0, 0);
+    for f in flights {
+        let Some(ticks) = fly(cabinet, params, f) else {
+            return Score::invalid();
+        };
+        let m = flight_metrics(&cab, &ticks);
+        ratios.extend(
+            m.segments
+                .iter()
+                .filter(|s| s.2 > 0.0)
+                .map(|&(_, seat, still)| seat / still),
+        );
+        fc += m.false_cue_ticks;
+        hb += m.head_bound_ticks;
+        lim += m.limited_ticks;
+        n += m.ticks;
+    }
+    let frac = |k: usize| if n > 0 { k as f64 / n as f64 } else { 0.0 };
+    let k = ratios.len().max(1) as f64;
+    let mean = ratios.iter().sum::<f64>() / k;
+    let excess = ratios.iter().map(|r| (r - 1.0).max(0.0)).sum::<f64>() / k;
+    let (fcf, hbf, limf) = (frac(fc), frac(hb), frac(lim));
+    let cost = mean
+        + obj.above_still_weight * excess
+        + obj.false_cue_weight * (fcf - obj.false_cue_allowance).max(0.0)
+        + obj.head_bound_weight * hbf
+        + obj.limiter_weight * limf;
     Score {
-        cost: mean_e + obj.false_cue_weight * wf + obj.unreachable_weight * uf,
-        mean_relative_onset_error: mean_e,
-        wrong_sign_fraction: wf,
-        unreachable_fraction: uf,
-        segments: n_seg,
+        cost: if cost.is_nan() { f64::INFINITY } else { cost },
+        mean_ratio: mean,
+        worst_ratio: ratios.iter().copied().fold(0.0, f64::max),
+        segments: ratios.len(),
+        segments_above_still: ratios.iter().filter(|r| **r > 1.0).count(),
+        false_cue_fraction: fcf,
+        head_bound_fraction: hbf,
+        limited_fraction: limf,
     }
 }
 
 /// The outcome of [`tune`].
 #[derive(Debug, Clone, Serialize)]
 pub struct TuneResult {
-    /// The cueing parameters found (the cabinet's with the tuned ones set).
+    /// The cueing parameters found (the start's with the tuned ones set),
+    /// or the start's when the search found nothing better on the training
+    /// set.
     pub params: CueingParams,
-    /// Their score.
-    pub tuned: Score,
-    /// The score of the starting parameters.
-    pub start: Score,
+    /// Whether `params` are the GA's (`false`: the start was kept).
+    pub improved: bool,
+    /// The GA's best parameters, kept or not.
+    pub best: CueingParams,
+    /// `params` scored on the training flights.
+    pub train: Score,
+    /// `params` scored on the held-out flights.
+    pub heldout: Score,
+    /// The start scored on the training flights.
+    pub start_train: Score,
+    /// The start scored on the held-out flights.
+    pub start_heldout: Score,
     /// Best-so-far per generation.
     pub history: Vec<Generation>,
     /// Cost evaluations made.
     pub evaluations: usize,
 }
 
-/// Tunes [`TUNED`] on `flights` from the cabinet's cueing (the start point
-/// is scored, never worse than the result: the GA's elitism keeps the best).
+/// Tunes [`tuned_params`]`(start.algorithm)` on the `train` flights from
+/// `start` (the cabinet's `cueing` is replaced by the candidates), scores
+/// both on `heldout`. Candidates are scored in parallel on the current
+/// rayon pool; `on_evaluation` is called after each (from any thread),
+/// `on_generation` after each generation.
+#[allow(clippy::too_many_arguments)]
 pub fn tune(
     cabinet: &CabinetConfig,
-    flights: &[TuneFlight],
+    start: &CueingParams,
+    train: &[TuneFlight],
+    heldout: &[TuneFlight],
     obj: &Objective,
     ga: &GaConfig,
+    on_evaluation: &(dyn Fn() + Sync),
     on_generation: impl FnMut(&Generation),
-) -> Result<TuneResult, GaError> {
-    let refs = references(cabinet, flights);
-    let start = score(cabinet, &cabinet.cueing, flights, &refs, obj);
-    let bounds: Vec<(f64, f64)> = TUNED.iter().map(|t| (t.lo, t.hi)).collect();
-    let ga_result = minimise_ga(
-        |x| {
-            let mut p = cabinet.cueing;
-            apply(&mut p, x);
-            score(cabinet, &p, flights, &refs, obj).cost
+) -> Result<TuneResult, TuneError> {
+    let tuned = tuned_params(start.algorithm).ok_or(TuneError::Algorithm(start.algorithm))?;
+    let start_train = score(cabinet, start, train, obj);
+    let bounds: Vec<(f64, f64)> = tuned.iter().map(|t| (t.lo, t.hi)).collect();
+    let candidate = |x: &[f64]| {
+        let mut p = *start;
+        apply(&mut p, tuned, x);
+        p
+    };
+    let ga_result = minimise_ga_batch(
+        |xs| {
+            xs.par_iter()
+                .map(|x| {
+                    let c = score(cabinet, &candidate(x), train, obj).cost;
+                    on_evaluation();
+                    c
+                })
+                .collect()
         },
         &bounds,
         ga,
         on_generation,
     )?;
-    let mut best = cabinet.cueing;
-    apply(&mut best, &ga_result.best_x);
-    let tuned = score(cabinet, &best, flights, &refs, obj);
-    let (params, tuned) = if tuned.cost <= start.cost {
-        (best, tuned)
+    let best = candidate(&ga_result.best_x);
+    let best_train = score(cabinet, &best, train, obj);
+    let improved = best_train.cost < start_train.cost;
+    let (params, train_score) = if improved {
+        (best, best_train)
     } else {
-        (cabinet.cueing, start)
+        (*start, start_train)
     };
     Ok(TuneResult {
         params,
-        tuned,
-        start,
+        improved,
+        best,
+        train: train_score,
+        heldout: score(cabinet, &params, heldout, obj),
+        start_train,
+        start_heldout: score(cabinet, start, heldout, obj),
         history: ga_result.history,
         evaluations: ga_result.evaluations,
     })
@@ -339,22 +584,23 @@ pub fn tune(
 mod tests {
     use super::*;
 
-    fn synthetic_flight() -> TuneFlight {
+    fn synthetic_flight(amp: f64) -> TuneFlight {
         // A forward surge pulse and a lateral pulse at 120 Hz, segments 1-2.
-        let samples = (0..2400)
+        let samples = (0..1800)
             .map(|j| {
                 let t = (j + 1) as f64 / 120.0;
-                let pulse = |t0: f64| if t > t0 && t < t0 + 1.0 { 4.0 } else { 0.0 };
+                let pulse = |t0: f64| if t > t0 && t < t0 + 1.0 { amp } else { 0.0 };
                 VehicleSample {
                     t_s: t,
-                    specific_force_body: [pulse(3.0), pulse(12.0), -9.80665],
-                    segment: if t < 10.0 { 1 } else { 2 },
+                    specific_force_body: [pulse(2.0), pulse(9.0), -9.80665],
+                    body_rates: [0.0, 0.1 * pulse(4.0), 0.0],
+                    segment: if t < 7.0 { 1 } else { 2 },
                     ..Default::default()
                 }
             })
             .collect();
         TuneFlight {
-            name: "synthetic".into(),
+            name: format!("synthetic {amp}"),
             samples,
         }
     }
@@ -362,38 +608,157 @@ mod tests {
     #[test]
     fn apply_and_values_agree() {
         let mut p = CueingParams::default();
-        apply(&mut p, &[0.4, 2.0, 0.3, 3.0, 5.0, 9.0]);
-        let v = values(&p);
+        let x = [0.4, 2.0, 0.3, 0.5, 1.5, 0.7, 0.02, 9.0, 3.0, 5.0];
+        apply(&mut p, &ROMA, &x);
+        let v = values(&p, &ROMA);
         assert_eq!(v[0], ("onset.gain", 0.4));
-        assert!((v[3].1 - 1000.0).abs() < 1e-9, "kp searched on log10");
-        assert_eq!(v[4], ("roma.ke", 5.0));
+        assert_eq!(v[3], ("tilt.ks", 0.5));
+        assert_eq!(v[4], ("rotation.pitch_roll_hp_freq_rad_s", 1.5));
+        assert_eq!(v[6], ("washout.yaw_indifference_rad_s", 0.02));
         // 9 rad/s² would relax the default 6: capped.
         assert_eq!(
-            v[5].1,
+            v[7].1,
             CueingParams::default().limits.pitch_roll_accel_rad_s2
         );
+        assert!((v[8].1 - 1000.0).abs() < 1e-9, "kp searched on log10");
+        assert_eq!(v[9], ("roma.ke", 5.0));
+        let mut q = CueingParams::default();
+        let mut y = x;
+        y[7] = 1.0;
+        apply(&mut q, &ROMA, &y);
+        assert_eq!(q.limits.pitch_roll_accel_rad_s2, 1.0, "a tighter bound is taken");
+        apply(&mut q, &ROMA_ACCEL, &[0.0, 5.0, 2.5]);
+        let v = values(&q, &ROMA_ACCEL);
+        assert!((v[0].1 - 1.0).abs() < 1e-12);
+        assert_eq!(v[2], ("roma_accel.pull_freq_rad_s", 2.5));
+        assert!(tuned_params(Algorithm::Clwf).is_none());
     }
 
     #[test]
-    fn scoring_is_deterministic_and_tuning_never_worsens_the_start() {
+    fn manifest_parses_and_resolves() {
+        let text = r#"
+            [[flight]]
+            script = "scripts/c172x_turns.xml"
+            aircraft = "c172x"
+            set = "train"
+            [[flight]]
+            script = "jsbsim:scripts/c172_elevator_doublet.xml"
+            aircraft = "c172x"
+            set = "heldout"
+        "#;
+        let m = parse_manifest(text, Path::new("flights.toml")).unwrap();
+        assert_eq!(m.len(), 2);
+        assert_eq!(m[1].set, FlightSet::Heldout);
+        let (repo, data) = (Path::new("/repo"), Path::new("/data"));
+        assert_eq!(
+            resolve_script(&m[0].script, repo, data),
+            Path::new("/repo/scripts/c172x_turns.xml")
+        );
+        assert_eq!(
+            resolve_script(&m[1].script, repo, data),
+            Path::new("/data/scripts/c172_elevator_doublet.xml")
+        );
+        let bad = parse_manifest("[[flight]]\nscript = \"x\"\naircraft = \"a\"\nset = \"test\"\n", Path::new("f"));
+        assert!(bad.is_err());
+    }
+
+    #[test]
+    fn perception_metrics_score_every_segment() {
         let cab = CabinetConfig::default();
-        let flights = [synthetic_flight()];
-        let refs = references(&cab, &flights);
-        let obj = Objective::default();
-        let s = score(&cab, &cab.cueing, &flights, &refs, &obj);
-        assert_eq!(s.segments, 2, "both pulses carry onset content");
-        assert!(s.mean_relative_onset_error.is_finite());
-        let ga = GaConfig {
+        let f = synthetic_flight(3.0);
+        let ticks = fly(&cab, &cab.cueing, &f).unwrap();
+        let m = flight_metrics(&cab, &ticks);
+        assert_eq!(m.segments.len(), 2);
+        assert!(m.segments.iter().all(|s| s.2 > 0.0), "{:?}", m.segments);
+        // The moving seat differs from the still one.
+        assert!(m.segments.iter().any(|s| (s.1 - s.2).abs() > 1e-6));
+    }
+
+    fn tiny_ga() -> GaConfig {
+        GaConfig {
             population: 6,
-            generations: 3,
-            seed: 1,
+            generations: 2,
+            seed: 3,
+            ..GaConfig::default()
+        }
+    }
+
+    #[test]
+    fn same_bits_on_one_and_two_threads() {
+        let cab = CabinetConfig::default();
+        let train = [synthetic_flight(3.0)];
+        let held = [synthetic_flight(2.0)];
+        let obj = Objective::default();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    tune(&cab, &cab.cueing, &train, &held, &obj, &tiny_ga(), &|| {}, |_| {})
+                        .unwrap()
+                })
+        };
+        let (a, b) = (run(1), run(2));
+        let bits = |r: &TuneResult| {
+            let mut v: Vec<u64> = values(&r.best, &ROMA).iter().map(|x| x.1.to_bits()).collect();
+            v.extend(r.history.iter().map(|g| g.best_cost.to_bits()));
+            v.extend(r.history.iter().map(|g| g.mean_cost.to_bits()));
+            v.push(r.heldout.cost.to_bits());
+            v
+        };
+        assert_eq!(bits(&a), bits(&b));
+        // The first generation, then 4 children a generation (2 elites kept).
+        assert_eq!(a.evaluations, 6 + 2 * 4);
+    }
+
+    #[test]
+    fn a_search_that_does_not_beat_the_start_returns_the_start() {
+        // A flight with nothing to cue: every valid candidate ties with the
+        // start (no segment has perceived content, no false cue), so the GA's
+        // best is not better and the start must come back, not the GA's
+        // (different) parameters.
+        let cab = CabinetConfig::default();
+        let mut flat = synthetic_flight(0.0);
+        for s in &mut flat.samples {
+            s.body_rates = [0.0; 3];
+        }
+        let obj = Objective::default();
+        let r = tune(&cab, &cab.cueing, &[flat], &[], &obj, &tiny_ga(), &|| {}, |_| {}).unwrap();
+        assert!(!r.improved);
+        assert_ne!(r.best, cab.cueing, "the GA proposed other parameters");
+        assert_eq!(r.params, cab.cueing);
+        assert_eq!(r.train, r.start_train);
+    }
+
+    #[test]
+    fn the_result_is_the_better_of_start_and_search() {
+        // A start that is hard to beat, and a GA confined by a one-generation
+        // run of two candidates: whatever the GA finds, the result is the
+        // better of the two on the training set, and `improved` says which.
+        let cab = CabinetConfig::default();
+        let train = [synthetic_flight(3.0)];
+        let obj = Objective::default();
+        let ga = GaConfig {
+            population: 2,
+            generations: 0,
+            elitism: 1,
+            seed: 5,
             ..GaConfig::default()
         };
-        let r = tune(&cab, &flights, &obj, &ga, |_| {}).unwrap();
-        assert!(r.tuned.cost <= r.start.cost);
-        assert_eq!(r.history.len(), 4);
-        // The same seed gives the same result.
-        let r2 = tune(&cab, &flights, &obj, &ga, |_| {}).unwrap();
-        assert_eq!(r.tuned, r2.tuned);
+        let r = tune(&cab, &cab.cueing, &train, &[], &obj, &ga, &|| {}, |_| {}).unwrap();
+        let best = score(&cab, &r.best, &train, &obj);
+        let start = score(&cab, &cab.cueing, &train, &obj);
+        assert_eq!(r.start_train, start);
+        if best.cost < start.cost {
+            assert!(r.improved);
+            assert_eq!(r.params, r.best);
+            assert_eq!(r.train, best);
+        } else {
+            assert!(!r.improved);
+            assert_eq!(r.params, cab.cueing);
+            assert_eq!(r.train, start);
+        }
+        assert!(r.train.cost <= start.cost && r.train.cost <= best.cost);
     }
 }

@@ -1,5 +1,6 @@
 //! One full 3-axis cueing step (CLWF + YWF + ROMA + AWF, box workspace, no
-//! kinematics), and the CLWF-only chain. Target: < 200 ns median.
+//! kinematics), the same with the acceleration-space blend (`roma-accel`),
+//! and the CLWF-only chain. Target: < 200 ns median.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use cueing::frames::{MotionInput, Vec3, G0};
@@ -23,6 +24,7 @@ fn bench(c: &mut Criterion) {
     let data = inputs();
     for (name, alg) in [
         ("step_roma", Algorithm::Roma),
+        ("step_roma_accel", Algorithm::RomaAccel),
         ("step_clwf", Algorithm::Clwf),
     ] {
         let mut cue = Cueing::new(CueingParams {

@@ -36,6 +36,8 @@ pub enum CueingChoice {
     Clwf,
     /// Both side by side on the same flight.
     Both,
+    /// ROMA blended in acceleration space (docs/design.md §5).
+    RomaAccel,
 }
 
 impl CueingChoice {
@@ -45,6 +47,7 @@ impl CueingChoice {
             Self::Roma => vec![Algorithm::Roma],
             Self::Clwf => vec![Algorithm::Clwf],
             Self::Both => vec![Algorithm::Roma, Algorithm::Clwf],
+            Self::RomaAccel => vec![Algorithm::RomaAccel],
         }
     }
 }
