@@ -24,11 +24,12 @@
 //!
 //! # Objective
 //!
-//! Each flight is flown by the candidate and scored through the perception
-//! models (docs/design.md §7, [`flight_metrics`]): per segment, the seat's
-//! combined perceived score `P_seat` and the still seat's `P_still` (the
-//! aircraft's motion perceived against a seat that never moves). Over every
-//! segment with `P_still > 0` of every flight,
+//! Each flight is flown by the candidate and scored by the report's own code
+//! ([`crate::report::flight_score`], docs/design.md §7, via
+//! [`flight_metrics`]): per segment (the whole flight when the script numbers
+//! none), the seat's combined perceived score `P_seat` and the still seat's
+//! `P_still` (the aircraft's motion perceived against a seat that never
+//! moves). Over every segment with `P_still > 0` of every flight,
 //!
 //! ```text
 //! cost = mean(P_seat / P_still)
@@ -39,21 +40,22 @@
 //! ```
 //!
 //! A ratio of 1 is the still seat; below 1 the seat is better than not
-//! moving. The false-cue fraction is the share of all ticks on which the
-//! seat's perceived signal is above threshold on some channel while the
-//! aircraft's is below it, or both are above with opposite signs; up to
-//! `false_cue_allowance` (1 %) of ticks costs nothing.
+//! moving. The false-cue fraction is the report's (the share of ticks on
+//! which the seat's perceived signal is above threshold on some channel
+//! while the aircraft's is below it, or both are above with opposite signs),
+//! over all ticks of all flights; up to `false_cue_allowance` (1 %) of ticks
+//! costs nothing. The head-bound and limiter counts are the report's too.
 
 use crate::config::CabinetConfig;
 use crate::fdm::VehicleSample;
 use crate::pipeline::CueingRun;
-use crate::tick::TickRecord;
+use crate::report::{flight_score, ReportBuilder};
+use crate::script::ScriptInfo;
+use crate::tick::algorithm_name;
 use cueing::design::{minimise_ga_batch, GaConfig, GaError, Generation};
-use cueing::perception::{dead_zone, head_motion, HeadMotion, PerceptionParams, Vestibular};
-use cueing::{Algorithm, CueingParams, EulerPose};
+use cueing::{Algorithm, CueingParams};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -166,7 +168,7 @@ const ROMA: [TunedParam; 10] = [
     param("onset.hp_freq_rad_s", 0.5, 6.0, false),
     param("onset.washout_freq_rad_s", 0.05, 2.0, false),
     param("tilt.ks", 0.0, 1.0, false),
-    param("rotation.pitch_roll_hp_freq_rad_s", 0.2, 4.0, false),
+    param("rotation.pitch_roll_hp_freq_rad_s", 0.2, 8.0, false),
     param("rotation.yaw_hp_freq_rad_s", 0.1, 3.0, false),
     // 0.3°/s to 2°/s: at most the default (the yaw canal threshold is 1.5°/s).
     param("washout.yaw_indifference_rad_s", 0.005, 0.035, false),
@@ -285,110 +287,71 @@ impl Default for Objective {
 pub struct TuneFlight {
     /// A name for messages (the script).
     pub name: String,
+    /// The script's header (segment names for the report).
+    pub script: ScriptInfo,
     /// The JSBSim samples, one per step.
     pub samples: Vec<VehicleSample>,
 }
 
-/// What the objective needs from one flight flown by one seat.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// What the objective needs from one flight flown by one seat: the
+/// report's own scores ([`crate::report::flight_score`]) of the seat and of
+/// the still seat.
+#[derive(Debug, Clone, PartialEq)]
 pub struct FlightMetrics {
-    /// Per segment: `(segment, seat's perceived score, still seat's)`,
-    /// dimensionless (multiples of the thresholds), by segment number.
-    pub segments: Vec<(u32, f64, f64)>,
-    /// Ticks with a perception false cue.
-    pub false_cue_ticks: usize,
-    /// Ticks whose sent head onset `ℓ·θ̈` exceeds `ℓ·α_bound`
-    /// (relative tolerance 1e-9).
-    pub head_bound_ticks: usize,
+    /// Per segment `(seat's perceived score, still seat's)`, dimensionless;
+    /// the whole flight's when the script numbers no segment.
+    pub ratios: Vec<(f64, f64)>,
+    /// Fraction of the flight's ticks with a perception false cue on any
+    /// channel.
+    pub false_cue_fraction: f64,
+    /// Ticks whose sent head onset exceeds the bound.
+    pub head_bound_ticks: u64,
     /// Ticks on which the last limiter acted.
-    pub limited_ticks: usize,
-    /// Ticks scored.
-    pub ticks: usize,
+    pub limited_ticks: u64,
+    /// Control ticks flown.
+    pub ticks: u64,
 }
 
-/// Per-segment sums: squared dead-zoned errors of the six channels (seat,
-/// still seat), ticks.
-#[derive(Default)]
-struct SegmentSums {
-    seat: [f64; 6],
-    still: [f64; 6],
-    n: f64,
-}
-
-fn combined(sq: &[f64; 6], n: f64, thr: &[f64; 6]) -> f64 {
-    let s: f64 = sq.iter().zip(thr).map(|(e, t)| e / n / (t * t)).sum();
-    (s / 6.0).sqrt()
-}
-
-/// Scores one flight's ticks of one seat through the perception models
-/// (docs/design.md §7): per segment, each channel's error after the
-/// threshold dead-zone `sign(e)·max(|e| − thr, 0)`, RMS, divided by the
-/// threshold, combined as the root mean square over the six channels
-/// (specific force x, y, z; angular velocity roll, pitch, yaw); the still
-/// seat alike.
-pub fn flight_metrics(cab: &CabinetConfig, ticks: &[TickRecord]) -> FlightMetrics {
-    let p = &cab.cueing;
-    let t = p.period_s;
-    let perc = PerceptionParams::default();
-    let thr_f = perc.thresholds.specific_force_mps2;
-    let thr_w = perc.thresholds.angular_velocity_rad_s;
-    let thr = [thr_f[0], thr_f[1], thr_f[2], thr_w[0], thr_w[1], thr_w[2]];
-    let new = || Vestibular::new(&perc, t).expect("default perception parameters are valid");
-    let (mut aircraft, mut seat, mut still) = (new(), new(), new());
-    let mut sums: BTreeMap<u32, SegmentSums> = BTreeMap::new();
-    let (mut hist, mut false_cues, mut head, mut limited) = (None, 0, 0, 0);
-    let bound = [
-        p.head_height_pitch_m * p.limits.pitch_roll_accel_rad_s2 * (1.0 + 1e-9),
-        p.head_height_roll_m * p.limits.pitch_roll_accel_rad_s2 * (1.0 + 1e-9),
-    ];
-    for r in ticks {
-        let o = &r.out;
-        let pose = o.sent_pose;
-        let (prev, prev2): (EulerPose, EulerPose) = hist.unwrap_or((pose, pose));
-        hist = Some((pose, prev));
-        let hm = head_motion(
-            &pose,
-            &prev,
-            &prev2,
-            t,
-            p.head_height_pitch_m,
-            p.head_height_roll_m,
-        );
-        let a = aircraft.step(&o.input.specific_force, &o.input.angular_velocity);
-        let s = seat.step(&hm.specific_force, &hm.angular_velocity);
-        let st = still.step(
-            &HeadMotion::STILL.specific_force,
-            &HeadMotion::STILL.angular_velocity,
-        );
-        let chan = |x: &cueing::perception::Perceived| {
-            let (f, w) = (x.specific_force, x.angular_velocity);
-            [f.x, f.y, f.z, w.x, w.y, w.z]
-        };
-        let (a, s, st) = (chan(&a), chan(&s), chan(&st));
-        let acc = sums.entry(r.segment).or_default();
-        let mut false_cue = false;
-        for c in 0..6 {
-
-            acc.seat[c] += dead_zone(s[c] - a[c], thr[c]).powi(2);
-            acc.still[c] += dead_zone(st[c] - a[c], thr[c]).powi(2);
-            let (sa, aa) = (s[c].abs() > thr[c], a[c].abs() > thr[c]);
-            false_cue |= (sa && !aa) || (sa && aa && s[c].signum() != a[c].signum());
-        }
-        acc.n += 1.0;
-        false_cues += false_cue as usize;
-        head += (o.onset_sent[0].abs() > bound[0] || o.onset_sent[1].abs() > bound[1]) as usize;
-        limited += o.limited as usize;
+/// Flies `f` with `params` on `cabinet` (under `params.algorithm`) and
+/// scores it with the report's code (docs/design.md §6, §7); `None` when the
+/// controller refuses the parameters or the report has no such seat.
+pub fn flight_metrics(
+    cabinet: &CabinetConfig,
+    params: &CueingParams,
+    f: &TuneFlight,
+) -> Option<FlightMetrics> {
+    let mut cab = *cabinet;
+    cab.cueing = *params;
+    let mut run = CueingRun::new(&cab, &[params.algorithm]).ok()?;
+    let mut b = ReportBuilder::new(&f.script, &cab);
+    let mut ticks = 0u64;
+    for s in &f.samples {
+        run.push(s, |r| {
+            ticks += 1;
+            b.push(&r);
+        });
     }
-    FlightMetrics {
-        segments: sums
+    let report = b.finish();
+    let seat = flight_score(&report, algorithm_name(params.algorithm))?;
+    let still = flight_score(&report, "still")?;
+    let ratios = if seat.segment_scores.is_empty() {
+        vec![(seat.perceived_score, still.perceived_score)]
+    } else {
+        seat.segment_scores
             .iter()
-            .map(|(k, v)| (*k, combined(&v.seat, v.n, &thr), combined(&v.still, v.n, &thr)))
-            .collect(),
-        false_cue_ticks: false_cues,
-        head_bound_ticks: head,
-        limited_ticks: limited,
-        ticks: ticks.len(),
-    }
+            .filter_map(|(k, v)| {
+                let st = still.segment_scores.iter().find(|s| s.0 == *k)?;
+                Some((*v, st.1))
+            })
+            .collect()
+    };
+    Some(FlightMetrics {
+        ratios,
+        false_cue_fraction: seat.false_cue_fraction,
+        head_bound_ticks: seat.head_bound_ticks,
+        limited_ticks: seat.limited_ticks,
+        ticks,
+    })
 }
 
 /// The score of one parameter set on a set of flights.
@@ -428,23 +391,6 @@ impl Score {
     }
 }
 
-/// Flies `f` with `params` on `cabinet` under `params.algorithm`; `None`
-/// when the controller refuses the parameters.
-pub fn fly(
-    cabinet: &CabinetConfig,
-    params: &CueingParams,
-    f: &TuneFlight,
-) -> Option<Vec<TickRecord>> {
-    let mut cab = *cabinet;
-    cab.cueing = *params;
-    let mut run = CueingRun::new(&cab, &[params.algorithm]).ok()?;
-    let mut out = Vec::with_capacity(f.samples.len());
-    for s in &f.samples {
-        run.push(s, |r| out.push(r));
-    }
-    Some(out)
-}
-
 /// Scores a parameter set on the flights (see the module docs).
 pub fn score(
     cabinet: &CabinetConfig,
@@ -455,30 +401,27 @@ pub fn score(
     if params.validate().is_err() {
         return Score::invalid();
     }
-    let mut cab = *cabinet;
-    cab.cueing = *params;
-    let (mut ratios, mut fc, mut hb, mut lim, mut n) = (Vec::new(), 0, 0, 0, 0);
+    let (mut ratios, mut fc, mut hb, mut lim, mut n) = (Vec::new(), 0.0, 0, 0, 0);
     for f in flights {
-        let Some(ticks) = fly(cabinet, params, f) else {
+        let Some(m) = flight_metrics(cabinet, params, f) else {
             return Score::invalid();
         };
-        let m = flight_metrics(&cab, &ticks);
         ratios.extend(
-            m.segments
+            m.ratios
                 .iter()
-                .filter(|s| s.2 > 0.0)
-                .map(|&(_, seat, still)| seat / still),
+                .filter(|s| s.1 > 0.0)
+                .map(|&(seat, still)| seat / still),
         );
-        fc += m.false_cue_ticks;
+        fc += m.false_cue_fraction * m.ticks as f64;
         hb += m.head_bound_ticks;
         lim += m.limited_ticks;
         n += m.ticks;
     }
-    let frac = |k: usize| if n > 0 { k as f64 / n as f64 } else { 0.0 };
+    let frac = |k: f64| if n > 0 { k / n as f64 } else { 0.0 };
     let k = ratios.len().max(1) as f64;
     let mean = ratios.iter().sum::<f64>() / k;
     let excess = ratios.iter().map(|r| (r - 1.0).max(0.0)).sum::<f64>() / k;
-    let (fcf, hbf, limf) = (frac(fc), frac(hb), frac(lim));
+    let (fcf, hbf, limf) = (frac(fc), frac(hb as f64), frac(lim as f64));
     let cost = mean
         + obj.above_still_weight * excess
         + obj.false_cue_weight * (fcf - obj.false_cue_allowance).max(0.0)
@@ -601,6 +544,16 @@ mod tests {
             .collect();
         TuneFlight {
             name: format!("synthetic {amp}"),
+            script: ScriptInfo {
+                name: "synthetic".into(),
+                aircraft: "test".into(),
+                initialize: String::new(),
+                start_s: 0.0,
+                end_s: 15.0,
+                dt_s: None,
+                events: vec!["a".into(), "b".into()],
+                segments: vec!["before".into(), "surge".into(), "sway".into()],
+            },
             samples,
         }
     }
@@ -626,7 +579,10 @@ mod tests {
         let mut y = x;
         y[7] = 1.0;
         apply(&mut q, &ROMA, &y);
-        assert_eq!(q.limits.pitch_roll_accel_rad_s2, 1.0, "a tighter bound is taken");
+        assert_eq!(
+            q.limits.pitch_roll_accel_rad_s2, 1.0,
+            "a tighter bound is taken"
+        );
         apply(&mut q, &ROMA_ACCEL, &[0.0, 5.0, 2.5]);
         let v = values(&q, &ROMA_ACCEL);
         assert!((v[0].1 - 1.0).abs() < 1e-12);
@@ -658,7 +614,10 @@ mod tests {
             resolve_script(&m[1].script, repo, data),
             Path::new("/data/scripts/c172_elevator_doublet.xml")
         );
-        let bad = parse_manifest("[[flight]]\nscript = \"x\"\naircraft = \"a\"\nset = \"test\"\n", Path::new("f"));
+        let bad = parse_manifest(
+            "[[flight]]\nscript = \"x\"\naircraft = \"a\"\nset = \"test\"\n",
+            Path::new("f"),
+        );
         assert!(bad.is_err());
     }
 
@@ -666,12 +625,12 @@ mod tests {
     fn perception_metrics_score_every_segment() {
         let cab = CabinetConfig::default();
         let f = synthetic_flight(3.0);
-        let ticks = fly(&cab, &cab.cueing, &f).unwrap();
-        let m = flight_metrics(&cab, &ticks);
-        assert_eq!(m.segments.len(), 2);
-        assert!(m.segments.iter().all(|s| s.2 > 0.0), "{:?}", m.segments);
+        let m = flight_metrics(&cab, &cab.cueing, &f).unwrap();
+        assert_eq!(m.ratios.len(), 2);
+        assert!(m.ratios.iter().all(|s| s.1 > 0.0), "{:?}", m.ratios);
         // The moving seat differs from the still one.
-        assert!(m.segments.iter().any(|s| (s.1 - s.2).abs() > 1e-6));
+        assert!(m.ratios.iter().any(|s| (s.0 - s.1).abs() > 1e-6));
+        assert_eq!(m.ticks, 1500);
     }
 
     fn tiny_ga() -> GaConfig {
@@ -695,13 +654,25 @@ mod tests {
                 .build()
                 .unwrap()
                 .install(|| {
-                    tune(&cab, &cab.cueing, &train, &held, &obj, &tiny_ga(), &|| {}, |_| {})
-                        .unwrap()
+                    tune(
+                        &cab,
+                        &cab.cueing,
+                        &train,
+                        &held,
+                        &obj,
+                        &tiny_ga(),
+                        &|| {},
+                        |_| {},
+                    )
+                    .unwrap()
                 })
         };
         let (a, b) = (run(1), run(2));
         let bits = |r: &TuneResult| {
-            let mut v: Vec<u64> = values(&r.best, &ROMA).iter().map(|x| x.1.to_bits()).collect();
+            let mut v: Vec<u64> = values(&r.best, &ROMA)
+                .iter()
+                .map(|x| x.1.to_bits())
+                .collect();
             v.extend(r.history.iter().map(|g| g.best_cost.to_bits()));
             v.extend(r.history.iter().map(|g| g.mean_cost.to_bits()));
             v.push(r.heldout.cost.to_bits());
@@ -724,7 +695,17 @@ mod tests {
             s.body_rates = [0.0; 3];
         }
         let obj = Objective::default();
-        let r = tune(&cab, &cab.cueing, &[flat], &[], &obj, &tiny_ga(), &|| {}, |_| {}).unwrap();
+        let r = tune(
+            &cab,
+            &cab.cueing,
+            &[flat],
+            &[],
+            &obj,
+            &tiny_ga(),
+            &|| {},
+            |_| {},
+        )
+        .unwrap();
         assert!(!r.improved);
         assert_ne!(r.best, cab.cueing, "the GA proposed other parameters");
         assert_eq!(r.params, cab.cueing);

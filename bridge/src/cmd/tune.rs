@@ -98,7 +98,7 @@ fn remove_keys(t: &mut toml::Table, keys: &[(&str, &str)]) {
 
 fn record(path: &Path) -> anyhow::Result<TuneFlight> {
     let tmp = std::env::temp_dir();
-    let (mut fdm, _) =
+    let (mut fdm, script) =
         load(&FlyOptions::new(path, &tmp)).with_context(|| format!("flying {}", path.display()))?;
     let mut samples = Vec::new();
     while let Some(x) = fdm.step()? {
@@ -107,6 +107,7 @@ fn record(path: &Path) -> anyhow::Result<TuneFlight> {
     eprintln!("recorded {} ({} samples)", path.display(), samples.len());
     Ok(TuneFlight {
         name: path.display().to_string(),
+        script,
         samples,
     })
 }
