@@ -76,6 +76,9 @@ pub struct TuneArgs {
     pub write: bool,
 }
 
+/// Between the per-algorithm entries of a profile's `tuned_by`.
+const ENTRY_SEPARATOR: &str = " | ";
+
 /// The `[cueing]` keys tuning owns for `algorithm`, as (table, key).
 fn owned_keys(algorithm: Algorithm) -> Vec<(&'static str, &'static str)> {
     tuned_params(algorithm)
@@ -244,7 +247,7 @@ pub fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         }
         let this = format!(
             "{name}: bridge tune --aircraft {} --algorithm {name} --generations {} --population {} --seed {} \
-             (train cost {:.4} -> {:.4}, held-out {:.4} -> {:.4}; perceived/still train {:.3} -> {:.3}, held-out {:.3} -> {:.3})",
+             (train cost {:.4} -> {:.4}, held-out {:.4} -> {:.4}, perceived/still train {:.3} -> {:.3}, held-out {:.3} -> {:.3})",
             args.aircraft,
             args.generations,
             args.population,
@@ -264,13 +267,13 @@ pub fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
             Vec::new()
         } else {
             p.tuned_by
-                .split("; ")
+                .split(ENTRY_SEPARATOR)
                 .filter(|e| e.starts_with("roma:"))
                 .map(str::to_string)
                 .collect()
         };
         entries.push(this);
-        p.tuned_by = entries.join("; ");
+        p.tuned_by = entries.join(ENTRY_SEPARATOR);
         let text = format!(
             "# Motion profile of the {} on the default X-360 cabinet. The [cueing]\n\
              # table overrides the cabinet's; its values were tuned by the commands\n\
