@@ -34,13 +34,18 @@
 //! ```text
 //! cost = mean(P_seat / P_still)
 //!      + above_still_weight · mean(max(0, P_seat / P_still − 1))
+//!      + clwf_weight        · mean(max(0, P_seat / P_clwf − 0.7))
+//!      + onset_weight       · mean over flights and x, y of max(0, E_seat / E_clwf − 1)
 //!      + false_cue_weight   · max(0, false-cue fraction − false_cue_allowance)
 //!      + head_bound_weight  · fraction of ticks whose sent head onset is above the bound
 //!      + limiter_weight     · fraction of ticks on which the last limiter acted
 //! ```
 //!
 //! A ratio of 1 is the still seat; below 1 the seat is better than not
-//! moving. The false-cue fraction is the report's (the share of ticks on
+//! moving. CLWF flies beside the candidate (with the candidate's shared
+//! values): `P_clwf` is its perceived score, and `E` the seed's whole-flight
+//! onset error against the scaled demand (docs/design.md §6), so the
+//! perception gain is not bought with the onset metric. The false-cue fraction is the report's (the share of ticks on
 //! which the seat's perceived signal is above threshold on some channel
 //! while the aircraft's is below it, or both are above with opposite signs),
 //! over all ticks of all flights; up to `false_cue_allowance` (1 %) of ticks
@@ -256,6 +261,17 @@ pub struct Objective {
     /// Weight of the mean excess of a segment's perceived-score ratio over
     /// the still seat's, dimensionless. Default 1.
     pub above_still_weight: f64,
+    /// The target ratio of the seat's perceived score to CLWF's, per
+    /// segment, dimensionless. Default 0.7.
+    pub clwf_ratio_target: f64,
+    /// Weight of the mean excess of that ratio over its target,
+    /// dimensionless. Default 0.5.
+    pub clwf_weight: f64,
+    /// Weight of the mean excess (over flights and the x, y axes) of the
+    /// seat's whole-flight onset error over CLWF's, as a ratio above 1
+    /// (the seed's onset metric, docs/design.md §6), dimensionless.
+    /// Default 2.
+    pub onset_weight: f64,
     /// Weight of the false-cue fraction above the allowance,
     /// dimensionless. Default 20.
     pub false_cue_weight: f64,
@@ -274,6 +290,9 @@ impl Default for Objective {
     fn default() -> Self {
         Self {
             above_still_weight: 1.0,
+            clwf_ratio_target: 0.7,
+            clwf_weight: 0.5,
+            onset_weight: 2.0,
             false_cue_weight: 20.0,
             false_cue_allowance: 0.01,
             head_bound_weight: 50.0,
@@ -298,9 +317,12 @@ pub struct TuneFlight {
 /// the still seat.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlightMetrics {
-    /// Per segment `(seat's perceived score, still seat's)`, dimensionless;
-    /// the whole flight's when the script numbers no segment.
-    pub ratios: Vec<(f64, f64)>,
+    /// Per segment `(seat's perceived score, still seat's, CLWF's)`,
+    /// dimensionless; the whole flight's when the script numbers no segment.
+    pub ratios: Vec<(f64, f64, f64)>,
+    /// Whole-flight onset RMS error against the scaled demand, x and y, of
+    /// the seat over CLWF's on the same flight (dimensionless).
+    pub onset_vs_clwf: [f64; 2],
     /// Fraction of the flight's ticks with a perception false cue on any
     /// channel.
     pub false_cue_fraction: f64,
@@ -322,31 +344,42 @@ pub fn flight_metrics(
 ) -> Option<FlightMetrics> {
     let mut cab = *cabinet;
     cab.cueing = *params;
-    let mut run = CueingRun::new(&cab, &[params.algorithm]).ok()?;
+    let mut run = CueingRun::new(&cab, &[params.algorithm, Algorithm::Clwf]).ok()?;
     let mut b = ReportBuilder::new(&f.script, &cab);
     let mut ticks = 0u64;
     for s in &f.samples {
         run.push(s, |r| {
-            ticks += 1;
+            ticks += (r.algorithm == params.algorithm) as u64;
             b.push(&r);
         });
     }
     let report = b.finish();
     let seat = flight_score(&report, algorithm_name(params.algorithm))?;
     let still = flight_score(&report, "still")?;
+    let clwf = flight_score(&report, algorithm_name(Algorithm::Clwf))?;
     let ratios = if seat.segment_scores.is_empty() {
-        vec![(seat.perceived_score, still.perceived_score)]
+        vec![(
+            seat.perceived_score,
+            still.perceived_score,
+            clwf.perceived_score,
+        )]
     } else {
+        let find = |f: &crate::report::FlightScore, k: u32| {
+            f.segment_scores.iter().find(|s| s.0 == k).map(|s| s.1)
+        };
         seat.segment_scores
             .iter()
-            .filter_map(|(k, v)| {
-                let st = still.segment_scores.iter().find(|s| s.0 == *k)?;
-                Some((*v, st.1))
-            })
+            .filter_map(|(k, v)| Some((*v, find(&still, *k)?, find(&clwf, *k)?)))
             .collect()
     };
+    let (o, oc) = (
+        seat.onset_rms_error_demand_mps2,
+        clwf.onset_rms_error_demand_mps2,
+    );
+    let rel = |a: f64, b: f64| if b > 0.0 { a / b } else { 1.0 };
     Some(FlightMetrics {
         ratios,
+        onset_vs_clwf: [rel(o.x, oc.x), rel(o.y, oc.y)],
         false_cue_fraction: seat.false_cue_fraction,
         head_bound_ticks: seat.head_bound_ticks,
         limited_ticks: seat.limited_ticks,
@@ -364,6 +397,14 @@ pub struct Score {
     pub mean_ratio: f64,
     /// The largest such ratio.
     pub worst_ratio: f64,
+    /// The largest ratio of the seat's perceived score to CLWF's over the
+    /// segments.
+    pub worst_clwf_ratio: f64,
+    /// Segments whose ratio to CLWF is above the target (0.7).
+    pub segments_above_clwf_target: usize,
+    /// Flights on which the seat's whole-flight onset error is above
+    /// CLWF's on x or y.
+    pub onset_worse_than_clwf: usize,
     /// Segments scored (still seat's perceived score above 0).
     pub segments: usize,
     /// Segments whose ratio is above 1 (the seat worse than a still one).
@@ -382,6 +423,9 @@ impl Score {
             cost: f64::INFINITY,
             mean_ratio: f64::NAN,
             worst_ratio: f64::NAN,
+            worst_clwf_ratio: f64::NAN,
+            segments_above_clwf_target: 0,
+            onset_worse_than_clwf: 0,
             segments: 0,
             segments_above_still: 0,
             false_cue_fraction: f64::NAN,
@@ -402,16 +446,26 @@ pub fn score(
         return Score::invalid();
     }
     let (mut ratios, mut fc, mut hb, mut lim, mut n) = (Vec::new(), 0.0, 0, 0, 0);
+    let (mut vs_clwf, mut onset_excess, mut onset_worse) = (Vec::new(), 0.0, 0);
     for f in flights {
         let Some(m) = flight_metrics(cabinet, params, f) else {
             return Score::invalid();
         };
-        ratios.extend(
-            m.ratios
-                .iter()
-                .filter(|s| s.1 > 0.0)
-                .map(|&(seat, still)| seat / still),
-        );
+        for &(seat, still, clwf) in &m.ratios {
+            if still > 0.0 {
+                ratios.push(seat / still);
+            }
+            if clwf > 0.0 {
+                vs_clwf.push(seat / clwf);
+            }
+        }
+        onset_worse += m.onset_vs_clwf.iter().any(|r| *r > 1.0) as usize;
+        onset_excess += m
+            .onset_vs_clwf
+            .iter()
+            .map(|r| (r - 1.0).max(0.0))
+            .sum::<f64>()
+            / 2.0;
         fc += m.false_cue_fraction * m.ticks as f64;
         hb += m.head_bound_ticks;
         lim += m.limited_ticks;
@@ -422,8 +476,17 @@ pub fn score(
     let mean = ratios.iter().sum::<f64>() / k;
     let excess = ratios.iter().map(|r| (r - 1.0).max(0.0)).sum::<f64>() / k;
     let (fcf, hbf, limf) = (frac(fc), frac(hb as f64), frac(lim as f64));
+    let kc = vs_clwf.len().max(1) as f64;
+    let clwf_excess = vs_clwf
+        .iter()
+        .map(|r| (r - obj.clwf_ratio_target).max(0.0))
+        .sum::<f64>()
+        / kc;
+    let onset_excess = onset_excess / flights.len().max(1) as f64;
     let cost = mean
         + obj.above_still_weight * excess
+        + obj.clwf_weight * clwf_excess
+        + obj.onset_weight * onset_excess
         + obj.false_cue_weight * (fcf - obj.false_cue_allowance).max(0.0)
         + obj.head_bound_weight * hbf
         + obj.limiter_weight * limf;
@@ -431,6 +494,12 @@ pub fn score(
         cost: if cost.is_nan() { f64::INFINITY } else { cost },
         mean_ratio: mean,
         worst_ratio: ratios.iter().copied().fold(0.0, f64::max),
+        worst_clwf_ratio: vs_clwf.iter().copied().fold(0.0, f64::max),
+        segments_above_clwf_target: vs_clwf
+            .iter()
+            .filter(|r| **r > obj.clwf_ratio_target)
+            .count(),
+        onset_worse_than_clwf: onset_worse,
         segments: ratios.len(),
         segments_above_still: ratios.iter().filter(|r| **r > 1.0).count(),
         false_cue_fraction: fcf,
@@ -627,9 +696,15 @@ mod tests {
         let f = synthetic_flight(3.0);
         let m = flight_metrics(&cab, &cab.cueing, &f).unwrap();
         assert_eq!(m.ratios.len(), 2);
-        assert!(m.ratios.iter().all(|s| s.1 > 0.0), "{:?}", m.ratios);
-        // The moving seat differs from the still one.
+        assert!(
+            m.ratios.iter().all(|s| s.1 > 0.0 && s.2 > 0.0),
+            "{:?}",
+            m.ratios
+        );
+        // The moving seats differ from the still one and from each other.
         assert!(m.ratios.iter().any(|s| (s.0 - s.1).abs() > 1e-6));
+        assert!(m.ratios.iter().any(|s| (s.0 - s.2).abs() > 1e-6));
+        assert!(m.onset_vs_clwf.iter().all(|r| r.is_finite() && *r > 0.0));
         assert_eq!(m.ticks, 1500);
     }
 

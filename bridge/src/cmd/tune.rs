@@ -117,12 +117,15 @@ fn record(path: &Path) -> anyhow::Result<TuneFlight> {
 
 fn line(s: &Score) -> String {
     format!(
-        "cost {:.4}: perceived/still mean {:.3}, worst {:.3}, {} of {} segments above still; false cues {:.2} %, head bound {:.2} %, limiter {:.2} %",
+        "cost {:.4}: perceived/still mean {:.3}, worst {:.3}, {} of {} segments above still; perceived/clwf worst {:.3}, {} segments above 0.7; onset error above clwf on {} flights; false cues {:.2} %, head bound {:.2} %, limiter {:.2} %",
         s.cost,
         s.mean_ratio,
         s.worst_ratio,
         s.segments_above_still,
         s.segments,
+        s.worst_clwf_ratio,
+        s.segments_above_clwf_target,
+        s.onset_worse_than_clwf,
         100.0 * s.false_cue_fraction,
         100.0 * s.head_bound_fraction,
         100.0 * s.limited_fraction
