@@ -345,7 +345,7 @@ pub fn flight_metrics(
     let mut cab = *cabinet;
     cab.cueing = *params;
     let mut run = CueingRun::new(&cab, &[params.algorithm, Algorithm::Clwf]).ok()?;
-    let mut b = ReportBuilder::new(&f.script, &cab);
+    let mut b = ReportBuilder::new(&cab);
     let mut ticks = 0u64;
     for s in &f.samples {
         run.push(s, |r| {
@@ -353,7 +353,7 @@ pub fn flight_metrics(
             b.push(&r);
         });
     }
-    let report = b.finish();
+    let report = b.finish(&f.script);
     let seat = flight_score(&report, algorithm_name(params.algorithm))?;
     let still = flight_score(&report, "still")?;
     let clwf = flight_score(&report, algorithm_name(Algorithm::Clwf))?;
