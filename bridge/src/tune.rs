@@ -270,7 +270,7 @@ pub struct Objective {
     /// Weight of the mean excess (over flights and the x, y axes) of the
     /// seat's whole-flight onset error over CLWF's, as a ratio above 1
     /// (the seed's onset metric, docs/design.md §6), dimensionless.
-    /// Default 2.
+    /// Default 5.
     pub onset_weight: f64,
     /// Weight of the false-cue fraction above the allowance,
     /// dimensionless. Default 20.
@@ -292,7 +292,7 @@ impl Default for Objective {
             above_still_weight: 1.0,
             clwf_ratio_target: 0.7,
             clwf_weight: 0.5,
-            onset_weight: 2.0,
+            onset_weight: 5.0,
             false_cue_weight: 20.0,
             false_cue_allowance: 0.01,
             head_bound_weight: 50.0,

@@ -36,11 +36,11 @@ use crate::roma::{solve_tracking, AxisConstraints, AxisSolution};
 /// use cueing::roma::AxisConstraints;
 /// let t = 0.01;
 /// let blend = AccelBlend::new(&RomaAccelParams::default(), t);
-/// // At rest at home, b = 0, an onset demand of 1 rad/s² (â/ℓ): the seat
-/// // accelerates toward it, by W/(1 + W) of it.
+/// // At rest at home, b = 0, an onset demand â = 1 m/s² at ℓ = 1 m
+/// // (1 rad/s²): the seat accelerates by W/(1 + W) of it, W = K_p·|â|.
 /// let k = AxisConstraints::new(0.0, 0.0, Interval::symmetric(0.2), 1.0, 6.0, t);
-/// let s = blend.solve(0.0, 0.9, 1.0, &k, 0.0);
-/// let w = 4.0 * 0.9;
+/// let s = blend.solve(0.0, 1.0, 1.0, &k, 0.0);
+/// let w = 4.0 * 1.0;
 /// assert!((s.w - w).abs() < 1e-12);
 /// assert!((s.solution.theta - t * t * w / (1.0 + w)).abs() < 1e-15);
 /// ```
