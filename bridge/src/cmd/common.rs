@@ -34,10 +34,16 @@ pub enum CueingChoice {
     Roma,
     /// The classical washout alone, limited to the workspace.
     Clwf,
-    /// Both side by side on the same flight.
+    /// ROMA and CLWF side by side on the same flight.
     Both,
     /// ROMA blended in acceleration space (docs/design.md §5).
     RomaAccel,
+    /// Every algorithm side by side: ROMA, CLWF, roma-accel, the MPC and the oracle MPC.
+    All,
+    /// The causal MPC baseline (the reference held over its horizon).
+    Mpc,
+    /// The oracle MPC (it sees the recorded reference over its horizon).
+    MpcOracle,
 }
 
 impl CueingChoice {
@@ -48,6 +54,15 @@ impl CueingChoice {
             Self::Clwf => vec![Algorithm::Clwf],
             Self::Both => vec![Algorithm::Roma, Algorithm::Clwf],
             Self::RomaAccel => vec![Algorithm::RomaAccel],
+            Self::All => vec![
+                Algorithm::Roma,
+                Algorithm::Clwf,
+                Algorithm::RomaAccel,
+                Algorithm::Mpc,
+                Algorithm::MpcOracle,
+            ],
+            Self::Mpc => vec![Algorithm::Mpc],
+            Self::MpcOracle => vec![Algorithm::MpcOracle],
         }
     }
 }
