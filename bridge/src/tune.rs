@@ -620,7 +620,6 @@ mod tests {
                 start_s: 0.0,
                 end_s: 15.0,
                 dt_s: None,
-                events: vec!["a".into(), "b".into()],
                 segments: vec!["before".into(), "surge".into(), "sway".into()],
             },
             samples,
