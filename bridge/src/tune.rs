@@ -14,8 +14,9 @@
 //! washout break frequencies), the tilt scale, the rotation channel's
 //! high-pass break frequencies, the yaw washout's return rate (at most the
 //! default 2°/s), the pitch/roll acceleration
-//! bound of the cabinet — which may only **tighten** ([`apply`] caps it at
-//! the cabinet's value) — and `roma`'s weights `K_p`, `K_e`; for
+//! bound — which may only **tighten** ([`apply`] caps it at the start's
+//! value; `bridge tune` starts from the profile's, the head-onset bound
+//! `ℓ·α` its riders have) — and `roma`'s weights `K_p`, `K_e`; for
 //! `roma-accel`, its own `K_p`, `K_e` and pull frequency on top of the
 //! shared values the profile has (tuned with `roma`), so one profile serves
 //! both algorithms. No other limit

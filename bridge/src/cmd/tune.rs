@@ -144,8 +144,14 @@ pub fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
     // Start from the profile's fixed settings (head height, anything not
     // tuned) and the cabinet's untuned values of the tuned ones, so a re-run
     // does not depend on the previous result.
+    // The profile's acceleration bound stays: it is the head-onset bound
+    // (ℓ·α) riders have, and the search may only tighten it.
     let mut start_profile = profile.clone();
-    remove_keys(&mut start_profile.cueing, &owned_keys(algorithm));
+    let owned: Vec<_> = owned_keys(algorithm)
+        .into_iter()
+        .filter(|(table, _)| *table != "limits")
+        .collect();
+    remove_keys(&mut start_profile.cueing, &owned);
     let cab = start_profile.apply(&base, &profile_path)?;
     let mut start = cab.cueing;
     start.algorithm = algorithm;
