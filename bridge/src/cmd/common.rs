@@ -36,7 +36,9 @@ pub enum CueingChoice {
     Clwf,
     /// ROMA and CLWF side by side on the same flight.
     Both,
-    /// Every algorithm side by side: ROMA, CLWF, the MPC and the oracle MPC.
+    /// ROMA blended in acceleration space (docs/design.md §5).
+    RomaAccel,
+    /// Every algorithm side by side: ROMA, CLWF, roma-accel, the MPC and the oracle MPC.
     All,
     /// The causal MPC baseline (the reference held over its horizon).
     Mpc,
@@ -51,9 +53,11 @@ impl CueingChoice {
             Self::Roma => vec![Algorithm::Roma],
             Self::Clwf => vec![Algorithm::Clwf],
             Self::Both => vec![Algorithm::Roma, Algorithm::Clwf],
+            Self::RomaAccel => vec![Algorithm::RomaAccel],
             Self::All => vec![
                 Algorithm::Roma,
                 Algorithm::Clwf,
+                Algorithm::RomaAccel,
                 Algorithm::Mpc,
                 Algorithm::MpcOracle,
             ],
