@@ -248,8 +248,12 @@ impl TiltLimiter {
     pub fn step(&mut self, u: f64) -> f64 {
         let drift = self.last_target.map_or(0.0, |p| u - p);
         self.last_target = Some(u);
-        let e = u - self.y;
-        let pull = braking_step(e.abs(), self.accel_step).copysign(e);
+        // Move with the target (its last change) plus a pull on the error
+        // that would remain, braked so that it closes without overshoot:
+        // when the output already tracks the target exactly, the error left
+        // after moving with it is 0 and the output lands on the target.
+        let rest = (u - self.y) - drift;
+        let pull = braking_step(rest.abs(), self.accel_step).copysign(rest);
         let want = (drift + pull).clamp(-self.max_step, self.max_step);
         let a = self.accel_step;
         let v = want.clamp(self.v - a, self.v + a);

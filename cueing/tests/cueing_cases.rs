@@ -222,13 +222,13 @@ fn clwf_yaw_rate_step_integrates_the_high_passed_rate_and_washes_out() {
 }
 
 #[test]
-fn clwf_specific_force_step_gives_the_onset_and_a_rate_limited_tilt() {
+fn clwf_specific_force_step_gives_the_onset_and_a_rate_and_acceleration_limited_tilt() {
     // A forward step a0 = 3 m/s² from rest.
     // * Onset: gain × third-order high-pass step response (partial fractions
     //   over the two HP2 poles and the washout pole).
-    // * Tilt target −k_s·â_lp/g; the rate limiter follows it exactly while it
-    //   moves less than rate·T per step, otherwise moves exactly rate·T, and
-    //   the tilt ends at −k_s·a0/g (nose up).
+    // * Tilt target −k_s·â_lp/g; the tilt moves toward it at most rate·T per
+    //   step, changes its step by at most α_tilt·T², reaches the full rate
+    //   on the way, and ends at −k_s·a0/g (nose up).
     let mut p = CueingParams {
         period_s: T,
         ..CueingParams::default()
@@ -269,6 +269,8 @@ fn clwf_specific_force_step_gives_the_onset_and_a_rate_limited_tilt() {
     assert_eq!(f.tilt_max_step(), rate_step);
     let final_tilt = -p.tilt.ks * a0 / G0;
     let mut prev_tilt = 0.0;
+    let mut prev_step = 0.0;
+    let accel_step = p.tilt.accel_limit_for(p.head_height_pitch_m) * T * T;
     let mut limited_steps = 0;
     let n_end =
         (60.0 / (p.tilt.lp_freq_rad_s * T)).max(1.2 * final_tilt.abs() / rate_step) as i32 + 200;
@@ -285,21 +287,24 @@ fn clwf_specific_force_step_gives_the_onset_and_a_rate_limited_tilt() {
             );
             assert_eq!(out.onset[0], p.onset.gain * out.onset_unscaled[0]);
         }
-        let target = -p.tilt.ks / G0 * out.sustained[0];
         let d = out.tilt[0] - prev_tilt;
-        if close(out.tilt[0], target, 1e-15) {
-            assert!(
-                d.abs() <= rate_step * (1.0 + 1e-12),
-                "n {n}: followed with a step {d}"
-            );
-        } else {
-            assert!(
-                close(d.abs(), rate_step, 1e-15),
-                "n {n}: limited step {d} vs {rate_step}"
-            );
-            assert!(d < 0.0, "n {n}: nose-up tilt for a forward push");
+        // The tilt moves toward its target at most at the rate limit, and
+        // changes its step by at most the acceleration limit (the tilt's own
+        // head onset under the threshold, docs/design.md §5.3).
+        assert!(
+            d.abs() <= rate_step * (1.0 + 1e-12),
+            "n {n}: step {d} above {rate_step}"
+        );
+        assert!(
+            (d - prev_step).abs() <= accel_step * (1.0 + 1e-9),
+            "n {n}: step change {} above {accel_step}",
+            d - prev_step
+        );
+        assert!(d <= 1e-15, "n {n}: nose-up tilt for a forward push");
+        if close(d.abs(), rate_step, 1e-15) {
             limited_steps += 1;
         }
+        prev_step = d;
         prev_tilt = out.tilt[0];
         assert_eq!(out.tilt[1], 0.0);
     }
