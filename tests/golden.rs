@@ -90,32 +90,6 @@ fn figures(r: &Report) -> Value {
     json!({ "script": r.script, "segments": segs })
 }
 
-fn compare(path: &str, got: &Value, want: &Value, errors: &mut Vec<String>) {
-    match (got, want) {
-        (Value::Number(g), Value::Number(w)) => {
-            let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
-            if (g - w).abs() > ABS_TOL + REL_TOL * w.abs() {
-                errors.push(format!("{path}: {g} (golden {w})"));
-            }
-        }
-        (Value::Array(g), Value::Array(w)) if g.len() == w.len() => {
-            for (i, (a, b)) in g.iter().zip(w).enumerate() {
-                compare(&format!("{path}[{i}]"), a, b, errors);
-            }
-        }
-        (Value::Object(g), Value::Object(w)) if g.len() == w.len() => {
-            for (k, b) in w {
-                match g.get(k) {
-                    Some(a) => compare(&format!("{path}.{k}"), a, b, errors),
-                    None => errors.push(format!("{path}.{k}: missing")),
-                }
-            }
-        }
-        (g, w) if g == w => {}
-        (g, w) => errors.push(format!("{path}: {g} (golden {w})")),
-    }
-}
-
 #[test]
 fn onset_errors_per_segment_match_the_golden_values() {
     let update = std::env::var_os("XMOTION_UPDATE_GOLDEN").is_some();
@@ -136,7 +110,7 @@ fn onset_errors_per_segment_match_the_golden_values() {
             )
         });
         let want: Value = serde_json::from_str(&text).unwrap();
-        compare(script, &got, &want, &mut errors);
+        common::compare_golden(script, &got, &want, (ABS_TOL, REL_TOL), &mut errors);
     }
     // A run that rewrote the goldens compared nothing: it must not pass.
     assert!(

@@ -291,32 +291,6 @@ fn figures(r: &Value) -> Value {
     json!({ "script": r["script"], "segments": segs })
 }
 
-fn compare(path: &str, got: &Value, want: &Value, errors: &mut Vec<String>) {
-    match (got, want) {
-        (Value::Number(g), Value::Number(w)) => {
-            let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
-            if (g - w).abs() > ABS_TOL + REL_TOL * w.abs() {
-                errors.push(format!("{path}: {g} (golden {w})"));
-            }
-        }
-        (Value::Array(g), Value::Array(w)) if g.len() == w.len() => {
-            for (i, (a, b)) in g.iter().zip(w).enumerate() {
-                compare(&format!("{path}[{i}]"), a, b, errors);
-            }
-        }
-        (Value::Object(g), Value::Object(w)) if g.len() == w.len() => {
-            for (k, b) in w {
-                match g.get(k) {
-                    Some(a) => compare(&format!("{path}.{k}"), a, b, errors),
-                    None => errors.push(format!("{path}.{k}: missing")),
-                }
-            }
-        }
-        (g, w) if g == w => {}
-        (g, w) => errors.push(format!("{path}: {g} (golden {w})")),
-    }
-}
-
 /// The golden file of one of JSBSim's example scripts.
 fn golden_file(script: &str) -> PathBuf {
     let stem = Path::new(script).file_stem().unwrap().to_str().unwrap();
@@ -412,7 +386,7 @@ fn heldout_flights_keep_the_seat_inside_its_limits_and_match_their_goldens() {
                 )
             });
             let want: Value = serde_json::from_str(&text).unwrap();
-            compare(&f.script, &got, &want, &mut errors);
+            common::compare_golden(&f.script, &got, &want, (ABS_TOL, REL_TOL), &mut errors);
         }
     }
     assert!(errors.is_empty(), "{}", errors.join("\n"));

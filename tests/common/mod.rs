@@ -15,3 +15,40 @@ pub fn workspace_root() -> PathBuf {
 pub fn script(name: &str) -> PathBuf {
     workspace_root().join("scripts").join(name)
 }
+
+/// Compares a run's figures with a golden file's, recursively: numbers within
+/// `tol` = (absolute, relative), everything else equal; each difference is
+/// pushed to `errors` with its JSON path.
+pub fn compare_golden(
+    path: &str,
+    got: &serde_json::Value,
+    want: &serde_json::Value,
+    tol: (f64, f64),
+    errors: &mut Vec<String>,
+) {
+    use serde_json::Value;
+    let (abs_tol, rel_tol) = tol;
+    match (got, want) {
+        (Value::Number(g), Value::Number(w)) => {
+            let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
+            if (g - w).abs() > abs_tol + rel_tol * w.abs() {
+                errors.push(format!("{path}: {g} (golden {w})"));
+            }
+        }
+        (Value::Array(g), Value::Array(w)) if g.len() == w.len() => {
+            for (i, (a, b)) in g.iter().zip(w).enumerate() {
+                compare_golden(&format!("{path}[{i}]"), a, b, tol, errors);
+            }
+        }
+        (Value::Object(g), Value::Object(w)) if g.len() == w.len() => {
+            for (k, b) in w {
+                match g.get(k) {
+                    Some(a) => compare_golden(&format!("{path}.{k}"), a, b, tol, errors),
+                    None => errors.push(format!("{path}.{k}: missing")),
+                }
+            }
+        }
+        (g, w) if g == w => {}
+        (g, w) => errors.push(format!("{path}: {g} (golden {w})")),
+    }
+}
