@@ -7,7 +7,7 @@
 
 mod common;
 
-use bridge::config::{CabinetConfig, MotionProfile};
+use bridge::config::CabinetConfig;
 use bridge::controller::Controller;
 use cueing::frames::{MotionInput, Vec3, G0};
 use cueing::pose_limiter::Fallback;
@@ -16,11 +16,7 @@ use proptest::prelude::*;
 
 /// The cabinet with the named aircraft's profile, or the built-in one.
 fn cabinet(aircraft: &str) -> CabinetConfig {
-    let dir = common::workspace_root().join("aircraft");
-    match MotionProfile::find(&dir, aircraft).unwrap() {
-        Some((p, path)) => p.apply(&CabinetConfig::default(), &path).unwrap(),
-        None => CabinetConfig::default(),
-    }
+    common::cabinet_of(aircraft)
 }
 
 /// A stretch of constant vehicle input held for some ticks: flight-like

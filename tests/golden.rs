@@ -23,7 +23,6 @@
 
 mod common;
 
-use bridge::config::{CabinetConfig, MotionProfile};
 use bridge::flight::FlyOptions;
 use bridge::pipeline::{run, PipelineOptions};
 use bridge::report::{build, Report};
@@ -53,11 +52,7 @@ const SCRIPTS: [&str; 11] = [
 fn report(script: &str) -> Report {
     let path = common::script(&format!("{script}.xml"));
     let info = ScriptInfo::read(&path).unwrap();
-    let dir = common::workspace_root().join("aircraft");
-    let cabinet = match MotionProfile::find(&dir, &info.aircraft).unwrap() {
-        Some((p, f)) => p.apply(&CabinetConfig::default(), &f).unwrap(),
-        None => CabinetConfig::default(),
-    };
+    let cabinet = common::cabinet_of(&info.aircraft);
     let out = tempfile::tempdir().unwrap();
     let opts = PipelineOptions {
         fly: FlyOptions::new(&path, out.path()),

@@ -12,7 +12,6 @@
 
 mod common;
 
-use bridge::config::{CabinetConfig, MotionProfile};
 use bridge::flight::FlyOptions;
 use bridge::pipeline::{run, PipelineOptions};
 use bridge::report::{build, write};
@@ -102,11 +101,7 @@ fn onset_errors_in_report_json_match_a_recomputation_from_ticks_csv() {
     let script = "c172x_rudder_kicks";
     let path = common::script(&format!("{script}.xml"));
     let info = ScriptInfo::read(&path).unwrap();
-    let dir = common::workspace_root().join("aircraft");
-    let cabinet = match MotionProfile::find(&dir, &info.aircraft).unwrap() {
-        Some((p, f)) => p.apply(&CabinetConfig::default(), &f).unwrap(),
-        None => CabinetConfig::default(),
-    };
+    let cabinet = common::cabinet_of(&info.aircraft);
     let out = tempfile::tempdir().unwrap();
     let opts = PipelineOptions {
         fly: FlyOptions::new(&path, out.path()),

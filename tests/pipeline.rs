@@ -3,7 +3,7 @@
 
 mod common;
 
-use bridge::config::{CabinetConfig, MotionProfile};
+use bridge::config::CabinetConfig;
 use bridge::flight::FlyOptions;
 use bridge::pipeline::{run, run_trace, PipelineOptions, PipelineResult};
 use bridge::script::ScriptInfo;
@@ -23,11 +23,7 @@ const SCRIPTS: [&str; 7] = [
 
 fn cabinet_for(script: &str) -> CabinetConfig {
     let info = ScriptInfo::read(&common::script(script)).unwrap();
-    let dir = common::workspace_root().join("aircraft");
-    match MotionProfile::find(&dir, &info.aircraft).unwrap() {
-        Some((p, path)) => p.apply(&CabinetConfig::default(), &path).unwrap(),
-        None => CabinetConfig::default(),
-    }
+    common::cabinet_of(&info.aircraft)
 }
 
 fn fly(script: &str, out: &Path) -> PipelineResult {

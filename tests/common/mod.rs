@@ -52,3 +52,15 @@ pub fn compare_golden(
         (g, w) => errors.push(format!("{path}: {g} (golden {w})")),
     }
 }
+
+/// The built-in cabinet with the motion profile of `aircraft` from the
+/// repository's `aircraft/` folder applied (the built-in cabinet alone when
+/// the aircraft has none).
+pub fn cabinet_of(aircraft: &str) -> bridge::config::CabinetConfig {
+    use bridge::config::{CabinetConfig, MotionProfile};
+    let dir = workspace_root().join("aircraft");
+    match MotionProfile::find(&dir, aircraft).unwrap() {
+        Some((p, f)) => p.apply(&CabinetConfig::default(), &f).unwrap(),
+        None => CabinetConfig::default(),
+    }
+}
