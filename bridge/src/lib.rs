@@ -13,6 +13,7 @@ pub mod fdm;
 pub mod flight;
 pub mod logging;
 pub mod mpc;
+pub mod net;
 pub mod pipeline;
 pub mod plot;
 pub mod report;
