@@ -51,13 +51,13 @@ fn stretch(wild: bool) -> impl Strategy<Value = (MotionInput, usize)> {
     (prop_oneof![8 => input, 1 => bad], 1usize..150)
 }
 
-/// Flies the stretches; returns how many ticks fell back to the motors alone
-/// (the only ticks on which the head bound is not asserted).
+/// Flies the stretches and checks every tick: no tick falls back to the
+/// motors alone, and every bound holds.
 fn fly(
     cab: &CabinetConfig,
     alg: Algorithm,
     stretches: &[(MotionInput, usize)],
-) -> Result<u64, TestCaseError> {
+) -> Result<(), TestCaseError> {
     let mut c = Controller::new(cab, alg).unwrap();
     let lims = cab.axis_limits();
     let t = cab.cueing.period_s;
@@ -76,12 +76,10 @@ fn fly(
     let mut m = [[home.p1, home.p2, home.turntable]; 2];
     let mut poses = [[0.0f64; 3]; 2];
     let mut k = 0u64;
-    let mut motors_alone = 0u64;
     for (input, hold) in stretches {
         for _ in 0..*hold {
             let o = c.tick(k as f64 * t, input);
-            let alone = o.fallback == Fallback::Motors;
-            motors_alone += alone as u64;
+            prop_assert_ne!(o.fallback, Fallback::Motors, "tick {}", k);
             let cmd = [o.cmd.p1, o.cmd.p2, o.cmd.turntable];
             for i in 0..3 {
                 let li = &lims[i];
@@ -103,15 +101,12 @@ fn fly(
             }
             let p = [o.sent_pose.yaw, o.sent_pose.pitch, o.sent_pose.roll];
             for i in 0..3 {
-                if alone {
-                    break;
-                }
                 let w = (p[i] - poses[0][i]) / t;
                 prop_assert!(
                     w.abs() <= rate[i] * (1.0 + 1e-9),
                     "tick {k} axis {i}: rate {w}"
                 );
-                if k >= 1 && !(i == 0 && o.fallback == Fallback::Emergency) {
+                if k >= 1 {
                     let a = (p[i] - 2.0 * poses[0][i] + poses[1][i]) / (t * t);
                     prop_assert!(
                         a.abs() <= accel[i] * (1.0 + 1e-9),
@@ -123,21 +118,20 @@ fn fly(
             // The head onset the report scores is the same bound times ℓ.
             let bound = cab.cueing.head_height_pitch_m * l.pitch_roll_accel_rad_s2;
             prop_assert!(
-                alone || o.onset_sent[0].abs() <= bound * (1.0 + 1e-9),
+                o.onset_sent[0].abs() <= bound * (1.0 + 1e-9),
                 "tick {k}: onset x {}",
                 o.onset_sent[0]
             );
             prop_assert!(
-                alone
-                    || o.onset_sent[1].abs()
-                        <= cab.cueing.head_height_roll_m * l.pitch_roll_accel_rad_s2 * (1.0 + 1e-9)
+                o.onset_sent[1].abs()
+                    <= cab.cueing.head_height_roll_m * l.pitch_roll_accel_rad_s2 * (1.0 + 1e-9)
             );
             m = [cmd, m[0]];
             poses = [p, poses[0]];
             k += 1;
         }
     }
-    Ok(motors_alone)
+    Ok(())
 }
 
 proptest! {
@@ -150,10 +144,8 @@ proptest! {
         ..ProptestConfig::default()
     })]
 
-    /// Flight-like inputs: every motor limit on every tick, and the head
-    /// bound on every tick the pose limiter decided. (The motors-alone
-    /// fallback still occurs here, on 2 of 192 ticks of the smallest case
-    /// found: the known gap of docs/design.md §9.)
+    /// Flight-like inputs: every motor limit and the head bound on every
+    /// tick.
     #[test]
     fn flight_like_inputs_keep_every_limit_on_every_tick(
         aircraft in prop_oneof![Just("none"), Just("c172x"), Just("f16")],
@@ -167,8 +159,7 @@ proptest! {
     }
 
     /// Any inputs (steps of ±40 m/s² and ±4 rad/s, NaN): every motor limit
-    /// on every tick, and the head bound on every tick the pose limiter
-    /// decided (docs/design.md §9 says when it cannot).
+    /// and the head bound on every tick.
     #[test]
     fn any_inputs_keep_the_motor_limits_on_every_tick(
         aircraft in prop_oneof![Just("none"), Just("c172x"), Just("f16")],

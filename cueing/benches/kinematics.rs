@@ -7,7 +7,9 @@ use cueing::design::{
     minimise_ga, DesignInputs, DesignParam, DesignProblem, GaConfig, ParamBound, Percentages,
 };
 use cueing::frames::EulerPose;
-use cueing::kinematics::{BaseAngles, GeometryParams, X360};
+use cueing::kinematics::{BaseAngles, Geometry, GeometryParams, X360};
+use cueing::limiter::AxisLimits;
+use cueing::pose_limiter::{PoseBounds, PoseLimiter};
 
 fn poses() -> Vec<EulerPose> {
     (0..64)
@@ -101,5 +103,51 @@ fn bench_ga(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_kinematics, bench_ga);
+/// One tick of the last stage (docs/design.md §9) on a flight-like pose at
+/// 100 Hz: pitch, roll and yaw swaying at a few tenths of a rad/s, the
+/// target always admissible, so the cost is one stopping plan's check.
+fn bench_pose_limiter(c: &mut Criterion) {
+    let p = *Geometry::table1().params();
+    let slider = AxisLimits {
+        min: p.p_min + 0.003,
+        max: p.p_max - 0.003,
+        v_max: 0.25,
+        a_max: 4.0,
+    };
+    let turntable = AxisLimits {
+        min: -1e9,
+        max: 1e9,
+        v_max: 120f64.to_radians(),
+        a_max: 480f64.to_radians(),
+    };
+    let bounds = PoseBounds {
+        rate_rad_s: [1.5, 1.0, 1.0],
+        accel_rad_s2: [4.0, 0.354, 0.354],
+    };
+    let period = 0.01;
+    let start = EulerPose::HOME;
+    let mut pl = PoseLimiter::new(
+        X360::table1(),
+        [slider, slider, turntable],
+        bounds,
+        period,
+        start,
+    )
+    .unwrap();
+    let mut k = 0u64;
+    c.bench_function("pose_limiter_step (flight-like, 100 Hz)", |b| {
+        b.iter(|| {
+            k += 1;
+            let t = k as f64 * period;
+            let target = EulerPose::new(
+                0.3 * (0.2 * t).sin(),
+                0.08 * (0.5 * t).sin(),
+                0.06 * (0.7 * t).sin(),
+            );
+            black_box(pl.step(black_box(&target)).fallback)
+        })
+    });
+}
+
+criterion_group!(benches, bench_kinematics, bench_pose_limiter, bench_ga);
 criterion_main!(benches);

@@ -17,29 +17,32 @@
 //!    turntable inside their ranges), and each motor's [`AxisLimiter`] would
 //!    pass that command unchanged (stroke, speed, acceleration and the
 //!    motor's own braking envelope);
-//! 3. the seat can still stop: braking from `θ` at the acceleration bound
-//!    (each axis on its own) stays reachable (every corner of the box between
-//!    `θ` and where each axis stops has an inverse), so the braking pose of the next tick is
-//!    admissible again; and every motor
-//!    could stop inside its range at half its own acceleration limit (the
-//!    other half is kept for what the cockpit's braking asks of it through
-//!    the Jacobian, which grows toward the edges of the workspace).
+//! 3. its **stopping plan holds**: braking from `θ`, each axis at its bound
+//!    (the step shrinks by `α_i·T²` a tick until it is zero), every pose of
+//!    the plan up to rest, and one tick at rest, has an inverse whose command
+//!    every motor's limiter passes unchanged, tick by tick.
 //!
 //! Each tick tries, in order:
 //!
 //! * the target itself (normal flight: the cueing planned inside the limits,
 //!   nothing changes and [`PoseStep::acted`] is false);
 //! * the straight path from the coasting pose `2θ_k − θ_(k−1)` (zero
-//!   acceleration) toward the target, scaled down uniformly to the largest
-//!   admissible fraction (bisection): the whole pose slows along its path;
-//! * the same from the braking pose (each axis's velocity reduced by its
-//!   bound), which shares the stopping point that the last tick's
-//!   condition 3 checked;
-//! * only if none is admissible (a state the checks above never leave, which
-//!   the property tests probe): each motor's own limiter, which keeps the
-//!   motor limits but not the head bound ([`Fallback::Motors`], counted).
+//!   acceleration) toward the target, scaled down (the furthest fraction
+//!   conditions 1 and 2 allow, by bisection, then half and a quarter of it,
+//!   each with its plan checked; then the coasting pose): the whole pose
+//!   slows along its path;
+//! * the same from the plan's next pose, and finally that pose itself: the
+//!   stopping plan checked on the tick before.
 //!
-//! A non-finite target is treated as "stop here": the pose brakes. Pure and preallocated: no allocation, no I/O.
+//! The last one always exists (docs/design.md §9, recursive feasibility):
+//! the plan from the plan's next pose is the rest of the same plan, and the
+//! limiter keeps the step it took so that following the plan repeats the
+//! check's arithmetic exactly. So every pose sent keeps the rate and
+//! acceleration bounds, whatever the targets. [`Fallback::Motors`] only
+//! reports a defect (a motor's limiter acting on a plan's command).
+//!
+//! A non-finite target follows the plan: the pose brakes to rest. Pure and
+//! preallocated: no allocation, no I/O.
 
 use crate::frames::EulerPose;
 use crate::kinematics::{MotorCommand, X360};
@@ -48,6 +51,16 @@ use serde::Serialize;
 
 /// Bisection halvings on a path (the fraction is found to 2⁻¹⁴ of the step).
 const HALVINGS: u32 = 14;
+
+/// Fractions of a path tried with a full stopping plan (the furthest one
+/// conditions 1 and 2 allow, then half of it, and so on).
+const TRIES: u32 = 3;
+
+/// The point a fraction `s` of the way `d` from `from`, rad.
+#[inline]
+fn along(from: [f64; 3], d: [f64; 3], s: f64) -> [f64; 3] {
+    [from[0] + s * d[0], from[1] + s * d[1], from[2] + s * d[2]]
+}
 
 /// Relative slack on the acceleration and rate bounds, dimensionless (the
 /// windows are built from the same numbers, so only rounding is at stake).
@@ -72,13 +85,12 @@ pub enum Fallback {
     None,
     /// The path from the coasting pose toward the target, scaled down.
     Path,
-    /// The path from the braking pose toward the target, scaled down.
+    /// The stopping plan checked on an earlier tick (fraction 0), or the
+    /// path from its next pose toward the target, scaled down.
     Brake,
-    /// Neither coasting nor the full brake was possible: the hardest
-    /// deceleration the motors accept (the head bound still holds).
-    Emergency,
-    /// No pose was admissible: each motor's limiter acted alone (the head
-    /// bound may not hold on this tick).
+    /// A motor's limiter acted on the stopping plan's command, which the
+    /// plan's check rules out (a defect if it is ever seen): the motors'
+    /// limiters alone, the head bound not kept on this tick.
     Motors,
 }
 
@@ -113,6 +125,12 @@ pub struct PoseLimiter {
     pose: EulerPose,
     /// θ_(k−1), rad.
     prev: EulerPose,
+    /// The step that made θ_k from θ_(k−1) as the stopping plan computed
+    /// it, rad per tick (kept rather than recomputed, so that following the
+    /// plan repeats the check's arithmetic exactly).
+    vel: [f64; 3],
+    /// The longest stopping plan, ticks: `max_i ceil(ω_i/(α_i·T)) + 1`.
+    plan_ticks: usize,
     /// Per-step windows: `α_i·T²` and `ω_i·T`, rad.
     accel_step: [f64; 3],
     rate_step: [f64; 3],
@@ -183,6 +201,12 @@ impl PoseLimiter {
             lims[i] = AxisLimiter::new(motors[i], period, start_m[i])?;
         }
         let t2 = period * period;
+        let accel_step = bounds.accel_rad_s2.map(|a| a * t2);
+        let rate_step = bounds.rate_rad_s.map(|w| w * period);
+        let plan_ticks = (0..3)
+            .map(|i| (rate_step[i] / accel_step[i]).ceil())
+            .fold(0.0, f64::max) as usize
+            + 1;
         Ok(Self {
             seat,
             motors: lims,
@@ -190,8 +214,10 @@ impl PoseLimiter {
             period,
             pose: start,
             prev: start,
-            accel_step: bounds.accel_rad_s2.map(|a| a * t2),
-            rate_step: bounds.rate_rad_s.map(|w| w * period),
+            vel: [0.0; 3],
+            plan_ticks,
+            accel_step,
+            rate_step,
         })
     }
 
@@ -226,31 +252,14 @@ impl PoseLimiter {
         [2.0 * a[0] - b[0], 2.0 * a[1] - b[1], 2.0 * a[2] - b[2]]
     }
 
-    /// Where braking from `at` after the step `v` (rad per tick) has got
-    /// after `n` ticks, each axis slowing by its bound `α_i·T²` per tick
-    /// and staying at rest once stopped, rad.
+    /// One tick of the stopping plan: each axis's step `v` (rad per tick)
+    /// reduced by its bound `α_i·T²`, and zero once it would change sign.
     #[inline]
-    fn braked(&self, at: [f64; 3], v: [f64; 3], n: f64) -> [f64; 3] {
-        let mut out = at;
-        for i in 0..3 {
-            let (speed, a) = (v[i].abs(), self.accel_step[i]);
-            // Steps |v| − j·a for j = 1..m while positive, m = ⌊|v|/a⌋.
-            let m = (speed / a).floor().min(n);
-            let travel = (m * speed - a * m * (m + 1.0) * 0.5).max(0.0);
-            out[i] += v[i].signum() * travel;
-        }
-        out
-    }
-
-    /// The braking pose: each axis's step `v` (rad per tick) reduced by its
-    /// bound, rad.
-    #[inline]
-    fn brake_pose(&self, v: [f64; 3]) -> [f64; 3] {
-        let here = arr(&self.pose);
-        let mut out = here;
-        for i in 0..3 {
+    fn brake_step(&self, v: [f64; 3]) -> [f64; 3] {
+        let mut out = v;
+        for (i, o) in out.iter_mut().enumerate() {
             let a = self.accel_step[i];
-            out[i] += v[i] - v[i].clamp(-a, a);
+            *o = v[i] - v[i].clamp(-a, a);
         }
         out
     }
@@ -269,67 +278,92 @@ impl PoseLimiter {
         inside.then_some(m)
     }
 
-    /// The motor command for `th` if `th` is admissible (module docs,
-    /// conditions 1–3), else `None`.
-    fn admissible(&self, th: [f64; 3], coast: &[f64; 3]) -> Option<MotorCommand> {
-        let m = self.admissible_now(th, coast)?;
+    /// Conditions 1 and 2 of the module docs: the pose's own windows, its
+    /// inverse, and the motors' limiters passing its command unchanged. The
+    /// motors' limiters after that command, and the command.
+    fn admissible_now(
+        &self,
+        th: [f64; 3],
+        coast: &[f64; 3],
+    ) -> Option<(MotorCommand, [AxisLimiter; 3])> {
         let here = arr(&self.pose);
-        // Each motor must be able to stop inside its range at half its own
-        // acceleration limit: the cockpit's braking (below) loads a motor
-        // through the Jacobian, which grows near the edges of the workspace,
-        // so the motors keep half their deceleration in hand for it.
-        for (lim, x) in self.motors.iter().zip([m.p1, m.p2, m.turntable]) {
-            let l = lim.limits();
-            let u = x - lim.position();
-            let room = if u > 0.0 { l.max - x } else { x - l.min };
-            if u * u > l.a_max * self.period * self.period * room {
+        for i in 0..3 {
+            if !th[i].is_finite() {
+                return None;
+            }
+            let a = self.accel_step[i];
+            if (th[i] - coast[i]).abs() > a * (1.0 + REL_TOL) + a * f64::EPSILON {
+                return None;
+            }
+            let r = self.rate_step[i];
+            if (th[i] - here[i]).abs() > r * (1.0 + REL_TOL) + r * f64::EPSILON {
                 return None;
             }
         }
-        let v = [th[0] - here[0], th[1] - here[1], th[2] - here[2]];
-        if v.iter().any(|x| *x != 0.0) {
-            // Braking moves each axis monotonically from `th` to its stop,
-            // so the path lies in the box they span; every corner of that
-            // box must be reachable (the axes stop at different times, and
-            // the reachable set is only locally convex).
-            let stop = self.braked(th, v, f64::INFINITY);
-            for corner in 1..8u32 {
-                let mut c = th;
-                for (i, ci) in c.iter_mut().enumerate() {
-                    if corner & (1 << i) != 0 {
-                        if stop[i] == th[i] {
-                            continue;
-                        }
-                        *ci = stop[i];
-                    }
-                }
-                if c != th {
-                    self.reach(c)?;
-                }
+        let m = self.reach(th)?;
+        let mut after = self.motors;
+        for (lim, x) in after.iter_mut().zip([m.p1, m.p2, m.turntable]) {
+            lim.step(x);
+            if lim.limited() {
+                return None;
             }
         }
-        Some(m)
+        Some((m, after))
     }
 
-    /// The largest fraction `s ∈ [0, s_max]` of the way from `from` to `to`
-    /// that is admissible, given that `from` is, with its command.
-    fn along(
-        &self,
-        from: [f64; 3],
-        from_cmd: MotorCommand,
-        to: [f64; 3],
-        coast: &[f64; 3],
-    ) -> (f64, [f64; 3], MotorCommand) {
+    /// Condition 3: the stopping plan from `th`, reached with the step `v`
+    /// (rad per tick) and the motors' limiters `motors`, is followed to rest
+    /// tick by tick, and every one of its poses has an inverse whose command
+    /// every motor's limiter passes unchanged (one more tick at rest
+    /// included). The plan ends within `ceil(ω_i/(α_i·T))` ticks, since the
+    /// windows keep `|v_i| ≤ ω_i·T`.
+    fn plan_holds(&self, th: [f64; 3], v: [f64; 3], motors: [AxisLimiter; 3]) -> bool {
+        let (mut p, mut v, mut motors) = (th, v, motors);
+        for _ in 0..=self.plan_ticks {
+            let at_rest = v == [0.0; 3];
+            v = self.brake_step(v);
+            for i in 0..3 {
+                p[i] += v[i];
+            }
+            let Some(m) = self.reach(p) else {
+                return false;
+            };
+            for (lim, x) in motors.iter_mut().zip([m.p1, m.p2, m.turntable]) {
+                lim.step(x);
+                if lim.limited() {
+                    return false;
+                }
+            }
+            if at_rest {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The command for `th` if `th` is admissible (module docs, conditions
+    /// 1–3), else `None`.
+    fn admissible(&self, th: [f64; 3], coast: &[f64; 3]) -> Option<MotorCommand> {
+        let (m, after) = self.admissible_now(th, coast)?;
+        let here = arr(&self.pose);
+        let v = [th[0] - here[0], th[1] - here[1], th[2] - here[2]];
+        self.plan_holds(th, v, after).then_some(m)
+    }
+
+    /// The largest fraction `s ∈ [0, 1]` of the way from `from` toward `to`
+    /// whose pose passes conditions 1 and 2 (bisection), given that `from`
+    /// does.
+    fn furthest(&self, from: [f64; 3], to: [f64; 3], coast: &[f64; 3]) -> f64 {
         let here = arr(&self.pose);
         let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
         // The largest fraction the acceleration and rate windows allow
         // (both are boxes that contain `from`).
         let mut s_max: f64 = 1.0;
         for i in 0..3 {
-            if d[i] == 0.0 || !d[i].is_finite() {
-                if !d[i].is_finite() {
-                    s_max = 0.0;
-                }
+            if !d[i].is_finite() {
+                return 0.0;
+            }
+            if d[i] == 0.0 {
                 continue;
             }
             let (ca, a) = (coast[i], self.accel_step[i]);
@@ -343,119 +377,50 @@ impl PoseLimiter {
             };
             s_max = s_max.min((room / d[i].abs()).max(0.0));
         }
-        let at = |s: f64| [from[0] + s * d[0], from[1] + s * d[1], from[2] + s * d[2]];
-        if s_max > 0.0 {
-            if let Some(m) = self.admissible(at(s_max), coast) {
-                return (s_max, at(s_max), m);
-            }
+        let at = |s: f64| along(from, d, s);
+        if s_max > 0.0 && self.admissible_now(at(s_max), coast).is_some() {
+            return s_max;
         }
         let (mut lo, mut hi) = (0.0, s_max);
-        let mut best = (0.0, from, from_cmd);
         for _ in 0..HALVINGS {
             let mid = 0.5 * (lo + hi);
-            let p = at(mid);
-            match self.admissible(p, coast) {
-                Some(m) => {
-                    lo = mid;
-                    best = (mid, p, m);
-                }
-                None => hi = mid,
+            if self.admissible_now(at(mid), coast).is_some() {
+                lo = mid;
+            } else {
+                hi = mid;
             }
         }
-        best
+        lo
     }
 
-    /// When neither the coasting nor the braking pose is admissible (the
-    /// motors cannot follow a full brake near a singular edge of the
-    /// workspace, or coasting runs into a stop): the hardest deceleration
-    /// between coasting and the full brake whose command the motors accept,
-    /// without the stopping check. It still keeps the head bound on this
-    /// tick.
-    fn emergency(
+    /// The furthest admissible pose from `from` toward `to` among a few
+    /// fractions of the way conditions 1 and 2 allow (each try runs a
+    /// stopping plan, so they are few: [`TRIES`]), and `from` itself when
+    /// `with_start` (the path from the coasting pose, which itself needs the
+    /// check; the braking pose's own plan was checked on an earlier tick).
+    fn best_along(
         &self,
-        v: [f64; 3],
+        from: [f64; 3],
+        to: [f64; 3],
         coast: &[f64; 3],
-    ) -> Option<(Fallback, f64, [f64; 3], MotorCommand)> {
-        let here = arr(&self.pose);
-        let at = |mu: f64| {
-            let mut out = here;
-            for i in 0..3 {
-                let a = self.accel_step[i];
-                out[i] += v[i] - mu * v[i].clamp(-a, a);
+        with_start: bool,
+    ) -> Option<(f64, [f64; 3], MotorCommand)> {
+        let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+        let s_star = self.furthest(from, to, coast);
+        let mut s = s_star;
+        for _ in 0..TRIES {
+            if s > 0.0 {
+                let p = along(from, d, s);
+                if let Some(m) = self.admissible(p, coast) {
+                    return Some((s, p, m));
+                }
             }
-            out
-        };
-        let ok = |p: [f64; 3]| self.admissible_now(p, coast);
-        // The strongest deceleration first, then weaker ones down to coasting.
-        for k in 0..=HALVINGS {
-            let mu = 1.0 - k as f64 / HALVINGS as f64;
-            let p = at(mu);
-            if let Some(m) = ok(p) {
-                return Some((Fallback::Emergency, mu, p, m));
-            }
+            s *= 0.5;
         }
-        // Retreat: pitch and roll toward home as fast as their windows allow
-        // (less tilt brings both sliders back toward mid-stroke), yaw braking
-        // first at its own bound, then as hard as the turntable can (yaw
-        // about the head's own axis moves no mass at the head: the head
-        // bound is pitch's and roll's).
-        let mut retreat = here;
-        for i in 1..3 {
-            let (a, r) = (self.accel_step[i], self.rate_step[i]);
-            let lo = (coast[i] - a).max(here[i] - r);
-            let hi = (coast[i] + a).min(here[i] + r);
-            retreat[i] = if lo <= hi {
-                0f64.clamp(lo, hi)
-            } else {
-                coast[i]
-            };
-        }
-        let hard = self.motors[2].limits().a_max * self.period * self.period;
-        for yaw_step in [self.accel_step[0], hard.max(self.accel_step[0])] {
-            retreat[0] = here[0] + v[0] - v[0].clamp(-yaw_step, yaw_step);
-            if let Some(m) = self.admissible_with(retreat, coast, yaw_step) {
-                return Some((Fallback::Emergency, 0.0, retreat, m));
-            }
+        if with_start {
+            return self.admissible(from, coast).map(|m| (0.0, from, m));
         }
         None
-    }
-
-    /// Conditions 1 and 2 of the module docs only (no stopping check).
-    fn admissible_now(&self, th: [f64; 3], coast: &[f64; 3]) -> Option<MotorCommand> {
-        self.admissible_with(th, coast, self.accel_step[0])
-    }
-
-    /// [`PoseLimiter::admissible_now`] with the yaw acceleration window
-    /// `yaw_step` (rad per tick²) instead of the bound's.
-    fn admissible_with(
-        &self,
-        th: [f64; 3],
-        coast: &[f64; 3],
-        yaw_step: f64,
-    ) -> Option<MotorCommand> {
-        let here = arr(&self.pose);
-        for i in 0..3 {
-            if !th[i].is_finite() {
-                return None;
-            }
-            let a = if i == 0 { yaw_step } else { self.accel_step[i] };
-            if (th[i] - coast[i]).abs() > a * (1.0 + REL_TOL) + a * f64::EPSILON {
-                return None;
-            }
-            let r = self.rate_step[i];
-            if (th[i] - here[i]).abs() > r * (1.0 + REL_TOL) + r * f64::EPSILON {
-                return None;
-            }
-        }
-        let m = self.reach(th)?;
-        for (lim, x) in self.motors.iter().zip([m.p1, m.p2, m.turntable]) {
-            let mut probe = *lim;
-            probe.step(x);
-            if probe.limited() {
-                return None;
-            }
-        }
-        Some(m)
     }
 
     /// One tick toward the cockpit pose `target` (rad; may be unreachable or
@@ -464,67 +429,88 @@ impl PoseLimiter {
         let coast = self.coast();
         let here = arr(&self.pose);
         let finite = target.is_finite();
-        let want = if finite { arr(target) } else { here };
+        let want = arr(target);
         let target_unreachable = !finite || self.seat.inverse(target).is_err();
+        let plan_next = {
+            let v = self.brake_step(self.vel);
+            [here[0] + v[0], here[1] + v[1], here[2] + v[2]]
+        };
 
-        let chosen = if let Some(m) = finite.then(|| self.admissible(want, &coast)).flatten() {
+        let chosen = if !finite {
+            None
+        } else if let Some(m) = self.admissible(want, &coast) {
             Some((Fallback::None, 1.0, want, m))
-        } else if let Some(m) = finite.then(|| self.admissible(coast, &coast)).flatten() {
-            let (s, p, m) = self.along(coast, m, want, &coast);
+        } else if let Some((s, p, m)) = self.best_along(coast, want, &coast, true) {
             Some((Fallback::Path, s, p, m))
+        } else if self.admissible_now(plan_next, &coast).is_some() {
+            self.best_along(plan_next, want, &coast, false)
+                .map(|(s, p, m)| (Fallback::Brake, s, p, m))
         } else {
-            let v = [coast[0] - here[0], coast[1] - here[1], coast[2] - here[2]];
-            let brake = self.brake_pose(v);
-            match self.admissible(brake, &coast) {
-                Some(m) if finite => {
-                    let (s, p, m) = self.along(brake, m, want, &coast);
-                    Some((Fallback::Brake, s, p, m))
-                }
-                Some(m) => Some((Fallback::Brake, 0.0, brake, m)),
-                None => self.emergency(v, &coast),
-            }
+            None
         };
 
         let step = match chosen {
             Some((fallback, fraction, p, m)) => {
-                for (lim, x) in self.motors.iter_mut().zip([m.p1, m.p2, m.turntable]) {
-                    lim.step(x);
-                }
+                // What each motor's limiter puts out: the command itself up to
+                // its 1e-12 m rounding allowance, and exactly inside its limits.
+                let cmd = MotorCommand {
+                    p1: self.motors[0].step(m.p1),
+                    p2: self.motors[1].step(m.p2),
+                    turntable: self.motors[2].step(m.turntable),
+                };
+                self.vel = [p[0] - here[0], p[1] - here[1], p[2] - here[2]];
                 PoseStep {
                     pose: pose(p),
-                    cmd: m,
+                    cmd,
                     acted: fallback != Fallback::None,
                     fallback,
                     fraction,
                     target_unreachable,
                 }
             }
-            None => self.motors_alone(target),
+            None => self.follow_plan(plan_next, target_unreachable),
         };
         self.prev = self.pose;
         self.pose = step.pose;
         step
     }
 
-    /// The last resort: each motor's limiter toward the target's command (or
-    /// holding), and the pose the result makes.
-    fn motors_alone(&mut self, target: &EulerPose) -> PoseStep {
-        let last = self.command();
-        let goal = self.seat.inverse(target).unwrap_or(last);
+    /// The next pose of the stopping plan checked when the last pose was
+    /// chosen: its command passes every motor's limiter, because that is what
+    /// the check found with these very limiters (the plan and the limiters
+    /// are deterministic). Should a motor's limiter act all the same (a
+    /// defect), the tick says so: [`Fallback::Motors`].
+    fn follow_plan(&mut self, next: [f64; 3], target_unreachable: bool) -> PoseStep {
+        self.vel = self.brake_step(self.vel);
+        let goal = self.reach(next).unwrap_or(self.command());
         let cmd = MotorCommand {
             p1: self.motors[0].step(goal.p1),
             p2: self.motors[1].step(goal.p2),
             turntable: self.motors[2].step(goal.turntable),
         };
-        let seed = X360::split(&self.pose).ok().map(|(b, _)| b);
-        let sent = self.seat.forward(&cmd, seed).unwrap_or(self.pose);
+        let limited = self.motors.iter().any(|m| m.limited());
+        if limited || self.reach(next).is_none() {
+            let seed = X360::split(&self.pose).ok().map(|(b, _)| b);
+            let sent = self.seat.forward(&cmd, seed).unwrap_or(self.pose);
+            let here = arr(&self.pose);
+            let s = arr(&sent);
+            self.vel = [s[0] - here[0], s[1] - here[1], s[2] - here[2]];
+            return PoseStep {
+                pose: sent,
+                cmd,
+                acted: true,
+                fallback: Fallback::Motors,
+                fraction: 0.0,
+                target_unreachable,
+            };
+        }
         PoseStep {
-            pose: sent,
+            pose: pose(next),
             cmd,
             acted: true,
-            fallback: Fallback::Motors,
+            fallback: Fallback::Brake,
             fraction: 0.0,
-            target_unreachable: self.seat.inverse(target).is_err(),
+            target_unreachable,
         }
     }
 
