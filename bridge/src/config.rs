@@ -696,7 +696,9 @@ impl ServoConfig {
 }
 
 /// The top-level tables of a cabinet file.
-pub const TABLES: [&str; 5] = ["platform", "limits", "axes", "cueing", "servo"];
+pub const TABLES: [&str; 6] = [
+    "platform", "limits", "axes", "cueing", "servo", "controls",
+];
 
 /// The whole cabinet: mechanism, limits, motor units and cueing.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -775,6 +777,8 @@ impl CabinetConfig {
                 })?,
             None => Default::default(),
         };
+        // The pilot controls read their own table (`controls::config`).
+        table.remove("controls");
         let cfg: Self = toml::Value::Table(table).try_into().map_err(parse)?;
         cfg.validate()?;
         servo.validate(&cfg)?;

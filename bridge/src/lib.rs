@@ -9,6 +9,7 @@
 pub mod config;
 pub mod control_loop;
 pub mod controller;
+pub mod controls;
 pub mod fdm;
 pub mod flight;
 pub mod logging;

@@ -27,6 +27,7 @@
 use crate::config::{CabinetConfig, ConfigError};
 use crate::control_loop::{SeatError, SeatStage};
 use crate::controller::Controller;
+use crate::controls::{ControlsError, Pilot, PilotPlan};
 use crate::fdm::{Fdm, FdmError, VehicleSample};
 use crate::flight::{create_output, load, FlyError, FlyOptions};
 use crate::script::ScriptInfo;
@@ -65,6 +66,9 @@ pub enum PipelineError {
     /// The supervised seat behind the ticks failed to engage.
     #[error(transparent)]
     Seat(#[from] SeatError),
+    /// The pilot's controls were refused.
+    #[error(transparent)]
+    Controls(#[from] ControlsError),
 }
 
 /// A fixed-capacity batch of values sent through a channel as one message.
@@ -399,10 +403,22 @@ pub fn run(
 /// the flight.
 pub fn run_streaming(
     options: &PipelineOptions,
+    progress: impl FnMut(f64),
+    on_tick: impl FnMut(&TickRecord),
+) -> Result<PipelineResult, PipelineError> {
+    run_streaming_with_pilot(options, None, progress, on_tick)
+}
+
+/// [`run_streaming`] with the pilot's controls (a replay) applied before
+/// every JSBSim step, in the dynamics thread (docs/design.md §13).
+pub fn run_streaming_with_pilot(
+    options: &PipelineOptions,
+    pilot: Option<PilotPlan>,
     mut progress: impl FnMut(f64),
     mut on_tick: impl FnMut(&TickRecord),
 ) -> Result<PipelineResult, PipelineError> {
     let (mut fdm, script) = load(&options.fly)?;
+    let pilot = pilot.map(|p| p.fly(&fdm)).transpose()?;
     let mut cueing = CueingRun::new(&options.cabinet, &options.algorithms)?;
     let mut seats = SeatStage::new(&options.cabinet, &options.algorithms)?;
     let out_dir = &options.fly.out_dir;
@@ -443,7 +459,8 @@ pub fn run_streaming(
         // The dynamics starts with the first step (which may trim) while
         // this thread creates the output files (replacing old ones takes
         // milliseconds too).
-        let dynamics = scope.spawn(move || dynamics_loop(&mut fdm, &empty_samples, &to_cueing));
+        let dynamics =
+            scope.spawn(move || dynamics_loop(&mut fdm, pilot, &empty_samples, &to_cueing));
         let cue = scope.spawn(move || {
             cueing_loop(
                 &mut cueing,
@@ -575,14 +592,18 @@ impl Lanes {
 
 fn dynamics_loop(
     fdm: &mut Fdm,
+    mut pilot: Option<Pilot>,
     empty: &Receiver<SampleBatch>,
     to_cueing: &Sender<SampleBatch>,
 ) -> Result<(), PipelineError> {
+    let mut step = |fdm: &mut Fdm| {
+        crate::controls::before_step(pilot.as_mut(), fdm, None)?;
+        fdm.step()
+    };
     // The run starts with the first step, not the initial conditions: the
     // script's t = 0 events (a trim, the first control settings) act in that
     // step, and the cueing starts in steady state from its first sample.
-    let first = fdm
-        .step()?
+    let first = step(fdm)?
         .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
             "the script ended before its first step".into(),
         ))))?;
@@ -595,7 +616,7 @@ fn dynamics_loop(
         if !s.is_finite() {
             return Err(FlyError::NonFinite { t_s: s.t_s }.into());
         }
-        next = fdm.step()?;
+        next = step(fdm)?;
         if batch.push(s) || next.is_none() {
             if to_cueing.send(batch).is_err() {
                 return Ok(());

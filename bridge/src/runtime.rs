@@ -43,6 +43,7 @@ use crate::control_loop::{
     LoopEnd, LoopLink, LoopSettings, MonotonicClock, Seat, ENGAGE_WINDOW_S,
 };
 use crate::controller::Controller;
+use crate::controls::Pilot;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
 use crate::rt;
 use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
@@ -171,7 +172,21 @@ type ServoThreadOut = (
 /// `fdm` must be loaded; `stop` is the stop request (SIGINT/SIGTERM set it);
 /// `events` receives state changes and the status.
 pub fn run(
+    fdm: Fdm,
+    options: &RunOptions,
+    link: Box<dyn ServoLink + Send>,
+    stop: Arc<AtomicBool>,
+    events: impl FnMut(RunEvent),
+) -> Result<RunSummary, RuntimeError> {
+    run_with_pilot(fdm, None, options, link, stop, events)
+}
+
+/// [`run`] with the pilot's controls applied before every JSBSim step, in
+/// the dynamics thread (docs/design.md §13); a Stop button or key asks for
+/// the same stop as a signal.
+pub fn run_with_pilot(
     mut fdm: Fdm,
+    pilot: Option<Pilot>,
     options: &RunOptions,
     link: Box<dyn ServoLink + Send>,
     stop: Arc<AtomicBool>,
@@ -212,8 +227,9 @@ pub fn run(
     std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
         let dyn_stop = stop.clone();
         let done = feed_done.clone();
-        let dynamics =
-            scope.spawn(move || dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done));
+        let dynamics = scope.spawn(move || {
+            dynamics_loop(&mut fdm, pilot, start, &sample_tx, &dyn_stop, &done)
+        });
         let servo = scope.spawn(move || {
             // One below the control thread: the ticks have the deadlines.
             let fifo =
@@ -471,6 +487,7 @@ impl Feed for ChannelFeed<'_> {
 /// sample stamped with its wall time.
 fn dynamics_loop(
     fdm: &mut Fdm,
+    mut pilot: Option<Pilot>,
     start: Instant,
     out: &Sender<(Instant, VehicleSample)>,
     stop: &AtomicBool,
@@ -482,6 +499,7 @@ fn dynamics_loop(
         while !stop.load(Ordering::Relaxed) {
             let wall = start.elapsed().as_secs_f64();
             while fdm.sim_time() - t0 < wall {
+                crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
                 match fdm.step()? {
                     Some(s) => match out.try_send((Instant::now(), s)) {
                         // A full channel means the control loop is behind:

@@ -5,7 +5,9 @@ use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, C
 use anyhow::Context;
 use bridge::fdm::default_root;
 use bridge::flight::{resolve_script, FlyOptions};
-use bridge::pipeline::{run_streaming, PipelineOptions};
+use bridge::controls::config::ControlsConfig;
+use bridge::controls::{PilotOptions, PilotPlan, SourceSpec};
+use bridge::pipeline::{run_streaming_with_pilot, PipelineOptions};
 use bridge::script::ScriptInfo;
 use clap::Args;
 use std::path::PathBuf;
@@ -43,6 +45,40 @@ pub struct FlyArgs {
     /// No progress bar, even on a terminal.
     #[arg(long)]
     pub quiet: bool,
+
+    /// Pilot controls applied before every JSBSim step, over the script's
+    /// own settings: `replay:FILE`, a CSV over sim time (t_s, elevator,
+    /// aileron, rudder, throttle[, brake][, flaps]).
+    #[arg(long, value_name = "SOURCE")]
+    pub controls: Option<String>,
+
+    /// Write the controls flown to FILE in the replay format.
+    #[arg(long, value_name = "FILE", requires = "controls")]
+    pub record_controls: Option<PathBuf>,
+}
+
+/// The pilot of `--controls` (replay only: this flight is not paced to the
+/// wall clock), its properties checked once JSBSim is loaded.
+fn pilot(args: &FlyArgs) -> anyhow::Result<Option<PilotPlan>> {
+    let Some(s) = &args.controls else {
+        return Ok(None);
+    };
+    let spec: SourceSpec = s.parse()?;
+    if !matches!(spec, SourceSpec::Replay(_)) {
+        anyhow::bail!(
+            "--controls {s}: bridge fly runs as fast as the machine allows, so it takes \
+             replay:FILE only (joystick and keyboard are for bridge run)"
+        );
+    }
+    let config = match &args.cue.config {
+        Some(p) => ControlsConfig::from_file(p)?,
+        None => ControlsConfig::default(),
+    };
+    let options = PilotOptions {
+        record: args.record_controls.clone(),
+        ..PilotOptions::default()
+    };
+    Ok(Some(PilotPlan::open(&spec, &config, options)?))
 }
 
 /// Runs `bridge fly`.
@@ -58,6 +94,7 @@ pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
     }
     let info = ScriptInfo::read(&script)?;
     let base = cabinet(args.cue.config.as_deref())?;
+    let pilot = pilot(&args)?;
     // A script of JSBSim's data set takes its profile from --aircraft-dir or ./aircraft.
     let beside = (!in_data_root).then_some(script.as_path());
     let dir = profile_dir(args.cue.aircraft_dir.as_deref(), beside);
@@ -70,7 +107,7 @@ pub fn run_fly(args: FlyArgs) -> anyhow::Result<()> {
     let bar = progress_bar(args.quiet, info.end_s);
     // The report is built tick by tick: no record of the flight is kept.
     let mut builder = bridge::report::ReportBuilder::new(&cab);
-    let result = run_streaming(&opts, |t| advance(&bar, t), |r| builder.push(r))
+    let result = run_streaming_with_pilot(&opts, pilot, |t| advance(&bar, t), |r| builder.push(r))
         .with_context(|| format!("flying {}", args.script.display()))?;
     let report = builder.finish(&result.script);
     if let Some(b) = bar {

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod common;
 pub mod config;
+pub mod controls;
 pub mod cue;
 pub mod design;
 pub mod fly;

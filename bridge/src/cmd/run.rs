@@ -6,7 +6,10 @@ use bridge::config::CabinetConfig;
 use bridge::control_loop::fault_names;
 use bridge::fdm::{default_root, Fdm, FdmOptions};
 use bridge::flight::{load, FlyOptions};
-use bridge::runtime::{run, RunEvent, RunOptions, RunSummary};
+use bridge::controls::aircraft::{ready_to_fly, Ready};
+use bridge::controls::config::ControlsConfig;
+use bridge::controls::{PilotNote, PilotOptions, PilotPlan, SourceSpec};
+use bridge::runtime::{run_with_pilot, RunEvent, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
 use bridge::servo::supervisor::SupervisorState;
 use bridge::servo::{ServoConfig, ServoFormat};
@@ -63,6 +66,17 @@ pub struct RunArgs {
     /// Directory for the session log (run.log); created if missing.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+
+    /// Pilot controls: `joystick[:DEVICE]` (evdev; the [controls] table's
+    /// devices, the one at DEVICE, or the first with absolute axes),
+    /// `keyboard` (the terminal in raw mode) or `replay:FILE` (a CSV over
+    /// sim time).
+    #[arg(long, value_name = "SOURCE")]
+    pub controls: Option<String>,
+
+    /// Write what the pilot did to FILE in the replay format.
+    #[arg(long, value_name = "FILE", requires = "controls")]
+    pub record_controls: Option<PathBuf>,
 }
 
 /// The wire format on the command line.
@@ -139,7 +153,25 @@ impl SessionLog {
 pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     // Everything is checked before anything opens or moves.
     let (base, servo) = servo_config(&args)?;
-    let (fdm, aircraft) = load_flight(&args)?;
+    let plan = pilot_plan(&args)?;
+    let (mut fdm, aircraft) = load_flight(&args)?;
+    let mut ready_line = None;
+    let mut on_ground = false;
+    if args.aircraft.is_some() {
+        let r = ready_to_fly(&mut fdm)
+            .with_context(|| format!("starting {aircraft} (the seat stays parked)"))?;
+        on_ground = r.on_ground;
+        ready_line = Some(ready_text(&r));
+    }
+    let (notes_tx, notes) = crossbeam_channel::bounded::<PilotNote>(256);
+    let pilot = match plan {
+        Some(mut p) => {
+            p.options.hold_brakes = on_ground;
+            p.options.notes = Some(notes_tx);
+            Some(p.fly(&fdm).context("refusing the controls (the seat stays parked)")?)
+        }
+        None => None,
+    };
     let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
     let (cabinet, _) = with_profile(&base, &dir, &aircraft)?;
     let link = open_link(&servo)
@@ -149,6 +181,16 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         "bridge run: aircraft {aircraft}, port {} ({:?}), cueing {:?}",
         servo.port, servo.format, args.cueing
     ));
+    if let Some(line) = &ready_line {
+        log.line(line);
+    }
+    if let Some(p) = &pilot {
+        log.line(&format!(
+            "controls: {} → {}",
+            args.controls.as_deref().unwrap_or(""),
+            p.properties().join(", ")
+        ));
+    }
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
@@ -160,7 +202,18 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         duration_s: args.duration,
     };
     let tty = std::io::stderr().is_terminal();
-    let summary = run(fdm, &options, link, stop, |e| on_event(e, tty, &mut log))?;
+    let summary = run_with_pilot(fdm, pilot, &options, link, stop, |e| {
+        while let Ok(n) = notes.try_recv() {
+            log.line(&format!("{:9.3} s  controls: {}", n.t_s, n.text));
+            if !tty {
+                eprintln!("{:9.3} s  controls: {}", n.t_s, n.text);
+            }
+        }
+        on_event(e, tty, &mut log)
+    })?;
+    while let Ok(n) = notes.try_recv() {
+        log.line(&format!("{:9.3} s  controls: {}", n.t_s, n.text));
+    }
     if tty {
         eprintln!();
     }
@@ -173,6 +226,43 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     }
     println!("log: {}", log.path.display());
     verdict(&summary, &mut log)
+}
+
+/// The pilot of `--controls`: the `[controls]` table read and the sources
+/// opened (a device that is not there, an axis it lacks, a bad replay row:
+/// refused here, before anything moves).
+fn pilot_plan(args: &RunArgs) -> anyhow::Result<Option<PilotPlan>> {
+    let Some(s) = &args.controls else {
+        return Ok(None);
+    };
+    let spec: SourceSpec = s.parse()?;
+    let config = match &args.config {
+        Some(p) => ControlsConfig::from_file(p).context("refusing the [controls] table")?,
+        None => ControlsConfig::default(),
+    };
+    let options = PilotOptions {
+        record: args.record_controls.clone(),
+        ..PilotOptions::default()
+    };
+    Ok(Some(
+        PilotPlan::open(&spec, &config, options)
+            .context("refusing the controls (the seat stays parked)")?,
+    ))
+}
+
+/// What `--aircraft`'s start did, for the log.
+fn ready_text(r: &Ready) -> String {
+    let place = if r.on_ground {
+        "on the ground, parking brake on until the first throttle".to_string()
+    } else {
+        match (r.trimmed, &r.trim_error) {
+            (Some(1), _) => "in the air, trimmed (full)".into(),
+            (Some(m), _) => format!("in the air, trimmed (mode {m})"),
+            (None, Some(e)) => format!("in the air, NOT trimmed: {e}"),
+            (None, None) => "in the air, not trimmed".into(),
+        }
+    };
+    format!("ready to fly: {} engine(s) running, {place}", r.engines)
 }
 
 /// The cabinet and its `[servo]` section, with the command line's
