@@ -160,7 +160,11 @@ fn several_devices_map_separately_and_count_clamps() {
     assert!(close(state.extra[0], 1.0), "trim clamped to its end");
     assert_eq!(state.clamped, 1);
     assert!(actions.contains(Action::Reset), "the pedals' button");
-    assert_eq!(actions.iter().count(), 1, "the stick's trigger is not mapped");
+    assert_eq!(
+        actions.iter().count(),
+        1,
+        "the stick's trigger is not mapped"
+    );
 
     // The pedals vanish: the rudder goes to neutral, the stick stays.
     let note = apply_event(
@@ -301,7 +305,10 @@ fn ready_to_fly_starts_the_engine() {
     let mut fdm = c172x();
     assert_eq!(bridge::controls::aircraft::engine_count(&fdm), 1);
     let r = bridge::controls::aircraft::ready_to_fly(&mut fdm).unwrap();
-    assert!(r.on_ground && r.engines == 1 && r.trimmed.is_none(), "{r:?}");
+    assert!(
+        r.on_ground && r.engines == 1 && r.trimmed.is_none(),
+        "{r:?}"
+    );
     let rpm = run_rpm(&mut fdm);
     assert!(rpm > 300.0, "the engine runs after the start: {rpm} rpm");
 }
@@ -353,7 +360,9 @@ fn an_axis_the_device_lacks_is_refused_naming_device_axis_and_line() {
     };
     info.axes.insert(0, (0, 1023, 512));
     info.axes.insert(1, (0, 1023, 512));
-    let e = configured_mapping(&cfg, &[info.clone()]).unwrap_err().to_string();
+    let e = configured_mapping(&cfg, &[info.clone()])
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("pedals")
             && e.contains("ABS_RZ")
@@ -415,8 +424,11 @@ fn a_virtual_joystick_through_uinput() {
         .expect("the virtual device has a node");
     let (mut sources, mapping) =
         bridge::controls::joystick::open(Some(&path), &ControlsConfig::default()).unwrap();
-    dev.emit(&[*evdev::AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_Y, -512)])
-        .unwrap();
+    dev.emit(&[*evdev::AbsoluteAxisEvent::new(
+        AbsoluteAxisCode::ABS_Y,
+        -512,
+    )])
+    .unwrap();
     let mut state = mapping.state(Default::default());
     let (mut lost, mut actions) = (Vec::new(), Actions::default());
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);

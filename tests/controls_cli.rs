@@ -129,9 +129,7 @@ fn fly_full_throttle_on_the_runway_rolls_and_the_recording_replays() {
         let replay = dir.path().join(format!("{name}.csv"));
         std::fs::write(
             &replay,
-            format!(
-                "t_s,elevator,aileron,rudder,throttle,brake\n0,0,0,0,{throttle},{brake}\n"
-            ),
+            format!("t_s,elevator,aileron,rudder,throttle,brake\n0,0,0,0,{throttle},{brake}\n"),
         )
         .unwrap();
         let out = dir.path().join(name);
@@ -163,7 +161,10 @@ fn fly_full_throttle_on_the_runway_rolls_and_the_recording_replays() {
     }
     let (held_2, held_end) = speeds[0];
     let (full_2, full_end) = speeds[1];
-    assert!(held_end < 1.0, "held on the brakes: {held_end} m/s at the end");
+    assert!(
+        held_end < 1.0,
+        "held on the brakes: {held_end} m/s at the end"
+    );
     assert!(
         full_end > 10.0 && full_end > full_2 + 5.0,
         "full throttle: {full_2} m/s at 2 s, {full_end} m/s at 15 s (held: {held_2})"
@@ -280,7 +281,15 @@ fn run_aircraft_with_a_replay_flies_and_ends_parked() {
     .unwrap();
     let rec = dir.path().join("rec.csv");
     let child = bridge()
-        .args(["run", "--aircraft", "c172x", "--duration", "10", "--port", &sim.path])
+        .args([
+            "run",
+            "--aircraft",
+            "c172x",
+            "--duration",
+            "10",
+            "--port",
+            &sim.path,
+        ])
         .arg("--config")
         .arg(&cfg)
         .arg("--controls")
@@ -300,7 +309,10 @@ fn run_aircraft_with_a_replay_flies_and_ends_parked() {
         "{stdout}"
     );
     let log = std::fs::read_to_string(dir.path().join("run.log")).unwrap();
-    assert!(log.contains("ready to fly: 1 engine(s) running, on the ground"), "{log}");
+    assert!(
+        log.contains("ready to fly: 1 engine(s) running, on the ground"),
+        "{log}"
+    );
     assert!(log.contains("parking brake released"), "{log}");
     assert!(log.contains("fcs/throttle-cmd-norm[0]"), "{log}");
     // It flew: the closing note gives the airspeed reached.
@@ -311,7 +323,10 @@ fn run_aircraft_with_a_replay_flies_and_ends_parked() {
         .unwrap_or_else(|| panic!("no closing note: {log}"))
         .parse()
         .unwrap();
-    assert!(speed > 5.0, "rolled to {speed} m/s in 9 s of full throttle: {log}");
+    assert!(
+        speed > 5.0,
+        "rolled to {speed} m/s in 9 s of full throttle: {log}"
+    );
     let rec = std::fs::read_to_string(&rec).unwrap();
     assert!(rec.lines().count() >= 3, "{rec}");
     let last_throttle: f64 = rec
@@ -346,7 +361,10 @@ fn run_refuses_a_missing_device_before_anything_moves() {
         err.contains("/dev/input/by-id/no-such-stick") && err.contains("not there"),
         "{err}"
     );
-    assert!(!dir.path().join("run.log").exists(), "refused before the log");
+    assert!(
+        !dir.path().join("run.log").exists(),
+        "refused before the log"
+    );
 }
 
 /// A pseudo-terminal: (master, slave).
@@ -436,11 +454,18 @@ fn keyboard_keys_move_the_controls_and_the_terminal_is_restored() {
     nonblocking(&master);
     let before = termios(&slave);
     assert!(before.c_lflag & libc::ICANON != 0, "a fresh pty is cooked");
-    let mut child = on_pty(&["controls", "--watch", "keyboard", "--seconds", "60"], &slave);
+    let mut child = on_pty(
+        &["controls", "--watch", "keyboard", "--seconds", "60"],
+        &slave,
+    );
     let mut out = String::new();
     wait_for(&master, &mut out, "watching keyboard");
     let during = termios(&slave);
-    assert_eq!(during.c_lflag & (libc::ICANON | libc::ECHO), 0, "raw while watching");
+    assert_eq!(
+        during.c_lflag & (libc::ICANON | libc::ECHO),
+        0,
+        "raw while watching"
+    );
     // Up arrow and three `w`: elevator forward 4 × 0.05; `d` aileron right;
     // `+` and PgUp throttle up twice; `b` brakes on; then `q` ends.
     write_keys(&master, b"\x1b[Awww");
@@ -469,15 +494,25 @@ fn keyboard_terminal_is_restored_on_sigterm_and_on_a_refusal() {
     let (master, slave) = openpty();
     nonblocking(&master);
     let before = termios(&slave);
-    let child = on_pty(&["controls", "--watch", "keyboard", "--seconds", "60"], &slave);
+    let child = on_pty(
+        &["controls", "--watch", "keyboard", "--seconds", "60"],
+        &slave,
+    );
     let mut out = String::new();
     wait_for(&master, &mut out, "watching keyboard");
-    assert_eq!(termios(&slave).c_lflag & libc::ICANON, 0, "raw while watching");
+    assert_eq!(
+        termios(&slave).c_lflag & libc::ICANON,
+        0,
+        "raw while watching"
+    );
     // SAFETY: signalling our own child.
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let (code, _, _) = wait_output(child);
     assert_eq!(code, 0, "an orderly end on SIGTERM: {out}");
-    assert!(same_settings(&before, &termios(&slave)), "restored after SIGTERM");
+    assert!(
+        same_settings(&before, &termios(&slave)),
+        "restored after SIGTERM"
+    );
 
     // `bridge run` opens the keyboard, then refuses the aircraft: the
     // terminal comes back as it was, and the exit says why.
@@ -503,5 +538,8 @@ fn keyboard_terminal_is_restored_on_sigterm_and_on_a_refusal() {
     drain(&master, &mut out);
     assert_eq!(code, 2, "{out}");
     assert!(out.contains("no-such-aircraft"), "{out}");
-    assert!(same_settings(&before, &termios(&slave)), "restored after a refusal");
+    assert!(
+        same_settings(&before, &termios(&slave)),
+        "restored after a refusal"
+    );
 }

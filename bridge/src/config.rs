@@ -696,9 +696,7 @@ impl ServoConfig {
 }
 
 /// The top-level tables of a cabinet file.
-pub const TABLES: [&str; 6] = [
-    "platform", "limits", "axes", "cueing", "servo", "controls",
-];
+pub const TABLES: [&str; 6] = ["platform", "limits", "axes", "cueing", "servo", "controls"];
 
 /// The whole cabinet: mechanism, limits, motor units and cueing.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -603,10 +603,9 @@ fn dynamics_loop(
     // The run starts with the first step, not the initial conditions: the
     // script's t = 0 events (a trim, the first control settings) act in that
     // step, and the cueing starts in steady state from its first sample.
-    let first = step(fdm)?
-        .ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
-            "the script ended before its first step".into(),
-        ))))?;
+    let first = step(fdm)?.ok_or(PipelineError::Fly(FlyError::Fdm(FdmError::Jsbsim(
+        "the script ended before its first step".into(),
+    ))))?;
     // No empty box means the output stage stopped (it reports why).
     let Ok(mut batch) = empty.recv() else {
         return Ok(());

@@ -227,9 +227,8 @@ pub fn run_with_pilot(
     std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
         let dyn_stop = stop.clone();
         let done = feed_done.clone();
-        let dynamics = scope.spawn(move || {
-            dynamics_loop(&mut fdm, pilot, start, &sample_tx, &dyn_stop, &done)
-        });
+        let dynamics = scope
+            .spawn(move || dynamics_loop(&mut fdm, pilot, start, &sample_tx, &dyn_stop, &done));
         let servo = scope.spawn(move || {
             // One below the control thread: the ticks have the deadlines.
             let fifo =

@@ -20,6 +20,9 @@ pub struct ConfigArgs {
 pub fn run_config(args: ConfigArgs) -> anyhow::Result<()> {
     if let Some(path) = args.check {
         let (c, servo) = CabinetConfig::from_file_with_servo(&path)?;
+        // The [controls] table's own checks (devices and properties are
+        // checked when `bridge run` opens them).
+        bridge::controls::config::ControlsConfig::from_file(&path)?;
         print!("{}", c.to_toml_with_servo(&servo));
         eprintln!("{}: valid", path.display());
         return Ok(());

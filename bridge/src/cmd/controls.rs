@@ -5,7 +5,9 @@
 use anyhow::Context;
 use bridge::controls::config::{axis_name, ControlsConfig};
 use bridge::controls::joystick::list_devices;
-use bridge::controls::{apply_event, open_sources, Action, Actions, Channel, InputEvent, SourceSpec};
+use bridge::controls::{
+    apply_event, open_sources, Action, Actions, Channel, InputEvent, SourceSpec,
+};
 use clap::Args;
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -3,10 +3,10 @@
 
 use super::common::{advance, cabinet, profile_dir, progress_bar, with_profile, CueingArgs};
 use anyhow::Context;
-use bridge::fdm::default_root;
-use bridge::flight::{resolve_script, FlyOptions};
 use bridge::controls::config::ControlsConfig;
 use bridge::controls::{PilotOptions, PilotPlan, SourceSpec};
+use bridge::fdm::default_root;
+use bridge::flight::{resolve_script, FlyOptions};
 use bridge::pipeline::{run_streaming_with_pilot, PipelineOptions};
 use bridge::script::ScriptInfo;
 use clap::Args;

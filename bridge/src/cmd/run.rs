@@ -4,11 +4,11 @@ use super::common::{profile_dir, with_profile};
 use anyhow::Context;
 use bridge::config::CabinetConfig;
 use bridge::control_loop::fault_names;
-use bridge::fdm::{default_root, Fdm, FdmOptions};
-use bridge::flight::{load, FlyOptions};
 use bridge::controls::aircraft::{ready_to_fly, Ready};
 use bridge::controls::config::ControlsConfig;
 use bridge::controls::{PilotNote, PilotOptions, PilotPlan, SourceSpec};
+use bridge::fdm::{default_root, Fdm, FdmOptions};
+use bridge::flight::{load, FlyOptions};
 use bridge::runtime::{run_with_pilot, RunEvent, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
 use bridge::servo::supervisor::SupervisorState;
@@ -168,7 +168,10 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         Some(mut p) => {
             p.options.hold_brakes = on_ground;
             p.options.notes = Some(notes_tx);
-            Some(p.fly(&fdm).context("refusing the controls (the seat stays parked)")?)
+            Some(
+                p.fly(&fdm)
+                    .context("refusing the controls (the seat stays parked)")?,
+            )
         }
         None => None,
     };
@@ -244,10 +247,9 @@ fn pilot_plan(args: &RunArgs) -> anyhow::Result<Option<PilotPlan>> {
         record: args.record_controls.clone(),
         ..PilotOptions::default()
     };
-    Ok(Some(
-        PilotPlan::open(&spec, &config, options)
-            .context("refusing the controls (the seat stays parked)")?,
-    ))
+    Ok(Some(PilotPlan::open(&spec, &config, options).context(
+        "refusing the controls (the seat stays parked)",
+    )?))
 }
 
 /// What `--aircraft`'s start did, for the log.

@@ -199,24 +199,35 @@ impl ControlsConfig {
         let device = |name: &Option<String>, origin: &str| -> Result<usize, ControlsError> {
             match name {
                 None => Ok(0),
-                Some(n) => cfg.devices.iter().position(|d| d.name == *n).ok_or_else(|| {
-                    bad(format!(
-                        "{origin}: device {n:?} is not declared; the devices are {}",
-                        cfg.devices
-                            .iter()
-                            .map(|d| format!("{:?}", d.name))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ))
-                }),
+                Some(n) => cfg
+                    .devices
+                    .iter()
+                    .position(|d| d.name == *n)
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "{origin}: device {n:?} is not declared; the devices are {}",
+                            cfg.devices
+                                .iter()
+                                .map(|d| format!("{:?}", d.name))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ))
+                    }),
             }
         };
         for (i, a) in raw.axis.iter().enumerate() {
-            let origin = format!("controls.axis[{i}] (line {})", line_of(text, a.span().start));
+            let origin = format!(
+                "controls.axis[{i}] (line {})",
+                line_of(text, a.span().start)
+            );
             let a = a.get_ref();
             let dev = device(&a.device, &origin)?;
-            let code = code_of(&a.code, AXIS_CODES, 0x3f)
-                .ok_or_else(|| bad(format!("{origin}: code {} is not an absolute axis (ABS_X, ABS_Y, …, or 0..=63)", a.code)))?;
+            let code = code_of(&a.code, AXIS_CODES, 0x3f).ok_or_else(|| {
+                bad(format!(
+                    "{origin}: code {} is not an absolute axis (ABS_X, ABS_Y, …, or 0..=63)",
+                    a.code
+                ))
+            })?;
             let bipolar = match a.range.as_deref() {
                 None => None,
                 Some("bipolar") => Some(true),
@@ -417,11 +428,15 @@ mod tests {
 
     #[test]
     fn bad_fields_are_refused_naming_them() {
-        let text = "[[controls.axis]]\ncode = \"ABS_Y\"\nproperty = \"fcs/elevator-cmd-norm\"\nexpo = 2\n";
+        let text =
+            "[[controls.axis]]\ncode = \"ABS_Y\"\nproperty = \"fcs/elevator-cmd-norm\"\nexpo = 2\n";
         let e = ControlsConfig::from_toml(text, Path::new("c.toml"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("controls.axis[0] (line 1)") && e.contains("expo"), "{e}");
+        assert!(
+            e.contains("controls.axis[0] (line 1)") && e.contains("expo"),
+            "{e}"
+        );
         let text = "[[controls.axis]]\ndevice = \"yoke\"\ncode = 1\nproperty = \"p\"\n";
         let e = ControlsConfig::from_toml(text, Path::new("c.toml"))
             .unwrap_err()

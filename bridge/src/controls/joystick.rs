@@ -10,7 +10,9 @@
 //! path and else by its name among the devices present, and reports it back.
 
 use super::config::{axis_name, button_name, ControlsConfig};
-use super::{AxisMap, ButtonMap, Channel, ControlSource, ControlsError, InputEvent, Mapping, Target};
+use super::{
+    AxisMap, ButtonMap, Channel, ControlSource, ControlsError, InputEvent, Mapping, Target,
+};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -224,7 +226,10 @@ pub struct JoystickSource {
 impl std::fmt::Debug for JoystickSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("JoystickSource")
-            .field("devices", &self.sticks.iter().map(|s| &s.label).collect::<Vec<_>>())
+            .field(
+                "devices",
+                &self.sticks.iter().map(|s| &s.label).collect::<Vec<_>>(),
+            )
             .finish()
     }
 }
@@ -278,7 +283,11 @@ pub fn open(
     let mut infos = Vec::new();
     for (i, (label, p)) in wanted.iter().enumerate() {
         let (dev, info) = open_device(p).map_err(|e| ControlsError::Device {
-            device: format!("{label} ({})", p.display()),
+            device: if *label == p.display().to_string() {
+                label.clone()
+            } else {
+                format!("{label} ({})", p.display())
+            },
             why: if e.kind() == std::io::ErrorKind::NotFound {
                 "not there".into()
             } else {

@@ -90,9 +90,7 @@ impl RawTerminal {
         if unsafe { libc::tcsetattr(fd, libc::TCSANOW, &raw) } != 0 {
             let e = std::io::Error::last_os_error();
             restore_saved();
-            return Err(ControlsError::Terminal(format!(
-                "setting raw mode: {e}"
-            )));
+            return Err(ControlsError::Terminal(format!("setting raw mode: {e}")));
         }
         Ok(Self { fd })
     }
@@ -263,7 +261,9 @@ impl ControlSource for KeyboardSource {
         };
         if n < 0 {
             let e = std::io::Error::last_os_error();
-            if e.kind() != std::io::ErrorKind::WouldBlock && e.kind() != std::io::ErrorKind::Interrupted {
+            if e.kind() != std::io::ErrorKind::WouldBlock
+                && e.kind() != std::io::ErrorKind::Interrupted
+            {
                 self.failed = true;
                 out.push(InputEvent::Lost {
                     device: usize::MAX,

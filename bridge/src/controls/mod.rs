@@ -352,7 +352,11 @@ impl std::fmt::Debug for PilotPlan {
         f.debug_struct("PilotPlan")
             .field(
                 "sources",
-                &self.sources.iter().map(|s| s.describe()).collect::<Vec<_>>(),
+                &self
+                    .sources
+                    .iter()
+                    .map(|s| s.describe())
+                    .collect::<Vec<_>>(),
             )
             .field("mapping", &self.mapping)
             .finish()
@@ -451,7 +455,11 @@ impl std::fmt::Debug for Pilot {
         f.debug_struct("Pilot")
             .field(
                 "sources",
-                &self.sources.iter().map(|s| s.describe()).collect::<Vec<_>>(),
+                &self
+                    .sources
+                    .iter()
+                    .map(|s| s.describe())
+                    .collect::<Vec<_>>(),
             )
             .field("outputs", &self.outputs)
             .field("frame", &self.frame)

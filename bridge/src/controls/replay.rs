@@ -18,7 +18,7 @@
 //! with `#` and blank lines are skipped. A bad header or row is an error
 //! naming its line.
 
-use super::{Channel, Controls, ControlSource, ControlsError, InputEvent};
+use super::{Channel, ControlSource, Controls, ControlsError, InputEvent};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -89,11 +89,7 @@ impl Replay {
             if fields.len() != cols.len() + 1 {
                 return Err(bad(
                     n,
-                    format!(
-                        "{} fields, the header has {}",
-                        fields.len(),
-                        cols.len() + 1
-                    ),
+                    format!("{} fields, the header has {}", fields.len(), cols.len() + 1),
                 ));
             }
             if rows.len() >= MAX_ROWS {
@@ -132,7 +128,10 @@ impl Replay {
             rows.push((t, values));
         }
         let Some(channels) = channels else {
-            return Err(bad(1, "no header (t_s,elevator,aileron,rudder,throttle[,brake][,flaps])".into()));
+            return Err(bad(
+                1,
+                "no header (t_s,elevator,aileron,rudder,throttle[,brake][,flaps])".into(),
+            ));
         };
         if rows.is_empty() {
             return Err(bad(
@@ -325,7 +324,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("r.csv:3:") && e.contains("throttle"), "{e}");
-        let e = parse("t_s,elevator,aileron,rudder\n").unwrap_err().to_string();
+        let e = parse("t_s,elevator,aileron,rudder\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(":1:") && e.contains("throttle"), "{e}");
         let e = parse("t_s,elevator,aileron,rudder,throttle\n1,0,0,0,0\n1,0,0,0,0\n")
             .unwrap_err()
