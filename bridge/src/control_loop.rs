@@ -682,6 +682,11 @@ pub trait Feed {
     fn latest(&mut self, now_s: f64) -> Option<(f64, VehicleSample)>;
     /// Whether the feed has ended (no sample will come any more).
     fn ended(&self) -> bool;
+    /// For a network feed, what the sender is doing now (packets arriving,
+    /// sim time advancing: docs/design.md §12.4); `None` for other feeds.
+    fn sender(&self) -> Option<crate::source::receiver::SenderState> {
+        None
+    }
 }
 
 /// How the loop runs.

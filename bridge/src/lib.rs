@@ -21,6 +21,7 @@ pub mod rt;
 pub mod runtime;
 pub mod script;
 pub mod servo;
+pub mod source;
 pub mod tick;
 pub mod timing;
 pub mod trace;

@@ -46,6 +46,8 @@ enum Command {
     ServoSim(cmd::servo_sim::ServoSimArgs),
     /// Real-time benchmarks of the cabinet runtime against servo-sim.
     Bench(cmd::bench::BenchArgs),
+    /// Record another simulator's motion (FlightGear, X-Plane over UDP) as a vehicle.csv trace.
+    Record(cmd::record::RecordArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Workspace(args) => cmd::workspace::run_workspace(args),
         Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),
         Command::Bench(args) => cmd::bench::run_bench(args),
+        Command::Record(args) => cmd::record::run_record(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

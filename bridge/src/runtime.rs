@@ -49,6 +49,7 @@ use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
 use crate::servo::protocol::ControllerMode;
 use crate::servo::supervisor::{StopReason, SupervisorState};
 use crate::servo::ServoConfig;
+use crate::source::receiver::{Receiver as NetReceiver, ReceiverReport, SenderState, SourceStatus};
 use crate::timing::{summary as hist_summary, DurationHistogram};
 use crossbeam_channel::{bounded, Receiver, Sender, TryRecvError};
 use cueing::Algorithm;
@@ -171,12 +172,36 @@ type ServoThreadOut = (
 /// `fdm` must be loaded; `stop` is the stop request (SIGINT/SIGTERM set it);
 /// `events` receives state changes and the status.
 pub fn run(
-    mut fdm: Fdm,
+    fdm: Fdm,
+    options: &RunOptions,
+    link: Box<dyn ServoLink + Send>,
+    stop: Arc<AtomicBool>,
+    events: impl FnMut(RunEvent),
+) -> Result<RunSummary, RuntimeError> {
+    run_from(Producer::Fdm(fdm), options, link, stop, events).map(|(s, _)| s)
+}
+
+/// What produces a run's vehicle samples: JSBSim paced to the wall clock,
+/// or a network source (docs/design.md §12.4).
+#[derive(Debug)]
+pub enum Producer {
+    /// A loaded JSBSim.
+    Fdm(Fdm),
+    /// A bound network receiver; the run ends on its stop, duration or a
+    /// fault, never because packets stop (the supervisor's stale-feed path
+    /// washes out and parks).
+    Network(NetReceiver),
+}
+
+/// [`run`] with any [`Producer`]; also returns the network receiver's
+/// report (counters and messages) when the producer was one.
+pub fn run_from(
+    producer: Producer,
     options: &RunOptions,
     link: Box<dyn ServoLink + Send>,
     stop: Arc<AtomicBool>,
     mut events: impl FnMut(RunEvent),
-) -> Result<RunSummary, RuntimeError> {
+) -> Result<(RunSummary, Option<ReceiverReport>), RuntimeError> {
     let cab = &options.cabinet;
     let mut controller = Controller::new(cab, options.algorithm)?;
     let settings = LoopSettings {
@@ -190,6 +215,11 @@ pub fn run(
     let (health_tx, health_rx) = bounded::<LinkNews>(64);
     let (event_tx, event_rx) = bounded::<RunEvent>(1024);
     let feed_done = Arc::new(AtomicBool::new(false));
+    let source_status = match &producer {
+        Producer::Network(r) => Some(r.status()),
+        Producer::Fdm(_) => None,
+    };
+    let loop_ended = AtomicBool::new(false);
     let mut realtime = lock_memory_if_asked(&options.servo);
     let priority = options.servo.rt_priority as i32;
     let start = Instant::now();
@@ -209,11 +239,17 @@ pub fn run(
         },
     )?;
 
-    std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
+    std::thread::scope(|scope| -> Result<(RunSummary, Option<ReceiverReport>), RuntimeError> {
         let dyn_stop = stop.clone();
         let done = feed_done.clone();
-        let dynamics =
-            scope.spawn(move || dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done));
+        let ended = &loop_ended;
+        let dynamics = scope.spawn(move || match producer {
+            Producer::Fdm(mut fdm) => {
+                dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done).map(|()| None)
+            }
+            // Receives until the control loop has ended.
+            Producer::Network(r) => Ok(Some(r.run(&sample_tx, ended))),
+        });
         let servo = scope.spawn(move || {
             // One below the control thread: the ticks have the deadlines.
             let fifo =
@@ -229,6 +265,7 @@ pub fn run(
                 samples: sample_rx,
                 done: &feed_done,
                 clock,
+                sender: source_status,
             };
             let mut clock = clock;
             let summary = run_loop(
@@ -247,9 +284,9 @@ pub fn run(
             (summary, fifo, slack)
         });
         relay_events(&event_rx, &mut events);
-        let (summary, control_fifo, slack) = control
-            .join()
-            .map_err(|_| RuntimeError::Thread("control"))?;
+        let control = control.join();
+        loop_ended.store(true, Ordering::Relaxed);
+        let (summary, control_fifo, slack) = control.map_err(|_| RuntimeError::Thread("control"))?;
         let dyn_result = dynamics
             .join()
             .map_err(|_| RuntimeError::Thread("dynamics"))?;
@@ -262,8 +299,8 @@ pub fn run(
         });
         let summary = summarise(summary, servo_out, &mut realtime, start);
         // A JSBSim failure mid-run has already parked the seat (stale feed).
-        dyn_result?;
-        Ok(summary)
+        let report = dyn_result?;
+        Ok((summary, report))
     })
 }
 
@@ -451,6 +488,8 @@ struct ChannelFeed<'a> {
     samples: Receiver<(Instant, VehicleSample)>,
     done: &'a AtomicBool,
     clock: MonotonicClock,
+    /// A network source's live state.
+    sender: Option<Arc<SourceStatus>>,
 }
 
 impl Feed for ChannelFeed<'_> {
@@ -464,6 +503,10 @@ impl Feed for ChannelFeed<'_> {
 
     fn ended(&self) -> bool {
         self.done.load(Ordering::Relaxed) && self.samples.is_empty()
+    }
+
+    fn sender(&self) -> Option<SenderState> {
+        self.sender.as_ref().map(|s| s.sender(Instant::now()))
     }
 }
 

@@ -12,7 +12,13 @@ use super::run::load_script;
 use anyhow::Context;
 use bridge::config::CabinetConfig;
 use bridge::fdm::default_root;
-use bridge::runtime::{run, timer_baseline, RealtimeOutcome, RunOptions, RunSummary};
+use bridge::fdm::{Fdm, VehicleSample};
+use bridge::runtime::{
+    run, run_from, timer_baseline, Producer, RealtimeOutcome, RunOptions, RunSummary,
+};
+use bridge::servo::link::ServoLink;
+use bridge::source::receiver::{Receiver, ReceiverConfig, SourceCounters};
+use bridge::source::{units, SourceKind, SourceSpec};
 use bridge::servo::link::open_link;
 use bridge::servo::ServoConfig;
 use clap::{Args, Subcommand, ValueEnum};
@@ -95,6 +101,22 @@ pub struct RealtimeArgs {
     /// Directory for realtime.json and realtime.md; created if missing.
     #[arg(long, default_value = "out/bench-realtime")]
     pub out: PathBuf,
+
+    /// Which feeds to measure at each rate and load: `in-process` (JSBSim's
+    /// thread hands samples to the loop) and `network` (the same JSBSim
+    /// flight sent as fgfs-generic datagrams over loopback to the bridge's
+    /// UDP receiver: packet arrival to wire).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "in-process,network")]
+    pub feeds: Vec<FeedChoice>,
+}
+
+/// The feeds `bench realtime` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FeedChoice {
+    /// JSBSim in the bridge's own process.
+    InProcess,
+    /// JSBSim's samples over loopback UDP through the network receiver.
+    Network,
 }
 
 /// Load conditions of `bench realtime`.
@@ -161,6 +183,10 @@ struct Record {
     rate_hz: f64,
     /// Whether a second process loaded one core.
     loaded: bool,
+    /// The feed: `in-process` or `network`.
+    feed: String,
+    /// The network receiver's counters (network feed only).
+    source: Option<SourceCounters>,
     /// The bare timer loop under the same load (same thread set-up, empty
     /// tick): lateness and period jitter, median, p99, max, µs.
     timer_baseline: Option<BaselineRecord>,
@@ -322,20 +348,28 @@ fn run_realtime(args: RealtimeArgs) -> anyhow::Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
+    anyhow::ensure!(!args.feeds.is_empty(), "--feeds: name at least one feed");
     let mut records = Vec::new();
     for &rate in &args.rates {
         for &loaded in loads {
-            eprintln!(
-                "bench realtime: {rate} Hz, {}, {} s …",
-                if loaded { "one core loaded" } else { "idle" },
-                args.duration
-            );
-            let r = one_run(&args, &exe, &base, &servo, rate, loaded)?;
-            eprintln!(
-                "  period jitter median {:.0} µs, p99 {:.0} µs, max {:.0} µs; frames lost {}",
-                r.period_jitter_us[0], r.period_jitter_us[1], r.period_jitter_us[2], r.frames_lost
-            );
-            records.push(r);
+            for &feed in &args.feeds {
+                eprintln!(
+                    "bench realtime: {rate} Hz, {}, {} feed, {} s …",
+                    if loaded { "one core loaded" } else { "idle" },
+                    feed_name(feed),
+                    args.duration
+                );
+                let r = one_run(&args, &exe, &base, &servo, rate, loaded, feed)?;
+                eprintln!(
+                    "  period jitter median {:.0} µs, p99 {:.0} µs, max {:.0} µs; feed-to-wire p99 {:.0} µs; frames lost {}",
+                    r.period_jitter_us[0],
+                    r.period_jitter_us[1],
+                    r.period_jitter_us[2],
+                    r.feed_to_wire_us[1],
+                    r.frames_lost
+                );
+                records.push(r);
+            }
         }
     }
     let json = args.out.join("realtime.json");
@@ -356,6 +390,7 @@ fn one_run(
     servo: &ServoConfig,
     rate: f64,
     loaded: bool,
+    feed: FeedChoice,
 ) -> anyhow::Result<Record> {
     let mut sim = Reaper(Some(
         Command::new(exe)
@@ -417,18 +452,26 @@ fn one_run(
         algorithm: Algorithm::Roma,
         duration_s: Some(args.duration),
     };
-    let s = run(
-        fdm,
-        &options,
-        link,
-        Arc::new(AtomicBool::new(false)),
-        |_| {},
-    )?;
+    let (s, source) = match feed {
+        FeedChoice::InProcess => (
+            run(
+                fdm,
+                &options,
+                link,
+                Arc::new(AtomicBool::new(false)),
+                |_| {},
+            )?,
+            None,
+        ),
+        FeedChoice::Network => network_run(fdm, &options, link)?,
+    };
     drop(load);
     let stderr = sim.stop()?;
     let tally = parse_tally(&stderr)?;
     let mut r = record(rate, loaded, &s, tally);
     r.timer_baseline = timer;
+    r.feed = feed_name(feed).into();
+    r.source = source;
     Ok(r)
 }
 
@@ -450,6 +493,8 @@ fn record(rate: f64, loaded: bool, s: &RunSummary, c: SimTally) -> Record {
     Record {
         rate_hz: rate,
         loaded,
+        feed: feed_name(FeedChoice::InProcess).into(),
+        source: None,
         timer_baseline: None,
         ticks: s.ticks,
         wall_s: s.wall_s,
@@ -490,16 +535,17 @@ fn markdown(records: &[Record], args: &RealtimeArgs) -> String {
     );
     let _ = writeln!(
         m,
-        "| rate | load | period jitter | lateness | bare timer: period jitter | feed-to-wire | tick-to-wire | missed | dropped | lost on wire | sent | FIFO | end |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| rate | load | feed | period jitter | lateness | bare timer: period jitter | feed-to-wire | tick-to-wire | missed | dropped | lost on wire | sent | FIFO | end |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let f3 = |x: [f64; 3]| format!("{:.0} / {:.0} / {:.0}", x[0], x[1], x[2]);
     for r in records {
         let _ = writeln!(
             m,
-            "| {} Hz | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}{} |",
+            "| {} Hz | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}{} |",
             r.rate_hz,
             if r.loaded { "1 core" } else { "idle" },
+            r.feed,
             f3(r.period_jitter_us),
             f3(r.lateness_us),
             r.timer_baseline
@@ -526,12 +572,16 @@ fn markdown(records: &[Record], args: &RealtimeArgs) -> String {
     // Loaded against idle at the same rate.
     let mut ratios = String::new();
     for l in records.iter().filter(|r| r.loaded) {
-        if let Some(b) = records.iter().find(|r| !r.loaded && r.rate_hz == l.rate_hz) {
+        if let Some(b) = records
+            .iter()
+            .find(|r| !r.loaded && r.rate_hz == l.rate_hz && r.feed == l.feed)
+        {
             let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
             let _ = writeln!(
                 ratios,
-                "- {} Hz: loaded / idle p99 period jitter {:.2}, p99 lateness {:.2}, median feed-to-wire {:.2}",
+                "- {} Hz, {} feed: loaded / idle p99 period jitter {:.2}, p99 lateness {:.2}, median feed-to-wire {:.2}",
                 l.rate_hz,
+                l.feed,
                 ratio(l.period_jitter_us[1], b.period_jitter_us[1]),
                 ratio(l.lateness_us[1], b.lateness_us[1]),
                 ratio(l.feed_to_wire_us[0], b.feed_to_wire_us[0]),
@@ -543,9 +593,10 @@ fn markdown(records: &[Record], args: &RealtimeArgs) -> String {
             let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
             let _ = writeln!(
                 ratios,
-                "- {} Hz {}: runtime / bare timer p99 period jitter {:.2}",
+                "- {} Hz {}, {} feed: runtime / bare timer p99 period jitter {:.2}",
                 r.rate_hz,
                 if r.loaded { "loaded" } else { "idle" },
+                r.feed,
                 ratio(r.period_jitter_us[1], t.period_jitter_us[1]),
             );
         }
@@ -553,6 +604,7 @@ fn markdown(records: &[Record], args: &RealtimeArgs) -> String {
     if !ratios.is_empty() {
         let _ = writeln!(m, "\nAgainst the baselines of the same run:\n\n{ratios}");
     }
+    let _ = write!(m, "{}", network_lines(records));
     for r in records.iter().filter(|r| r.loaded && r.rate_hz == 100.0) {
         let _ = writeln!(
             m,
@@ -572,9 +624,145 @@ fn markdown(records: &[Record], args: &RealtimeArgs) -> String {
     m
 }
 
+fn feed_name(f: FeedChoice) -> &'static str {
+    match f {
+        FeedChoice::InProcess => "in-process",
+        FeedChoice::Network => "network",
+    }
+}
+
+/// The network path against the in-process feed of the same rate and load:
+/// the p99 feed-to-wire difference (the goal: at most 1 ms more).
+fn network_lines(records: &[Record]) -> String {
+    let mut m = String::new();
+    for n in records.iter().filter(|r| r.feed == "network") {
+        let Some(b) = records
+            .iter()
+            .find(|r| r.feed == "in-process" && r.rate_hz == n.rate_hz && r.loaded == n.loaded)
+        else {
+            continue;
+        };
+        let extra = n.feed_to_wire_us[1] - b.feed_to_wire_us[1];
+        let _ = writeln!(
+            m,
+            "\nNetwork path, {} Hz {}: packet arrival to wire p99 {:.0} µs against {:.0} µs in-process: {:+.0} µs (goal ≤ +1000 µs: {}).{}",
+            n.rate_hz,
+            if n.loaded { "loaded" } else { "idle" },
+            n.feed_to_wire_us[1],
+            b.feed_to_wire_us[1],
+            extra,
+            if extra <= 1000.0 { "met" } else { "NOT met" },
+            n.source.map(|c| format!(" Receiver: {}.", c.line())).unwrap_or_default()
+        );
+    }
+    m
+}
+
+/// `bridge run --source fgfs-generic` in-process: JSBSim paced to the wall
+/// clock on a sender thread, each step sent as one generic-protocol line to
+/// the receiver on loopback.
+fn network_run(
+    fdm: Fdm,
+    options: &RunOptions,
+    link: Box<dyn ServoLink + Send>,
+) -> anyhow::Result<(RunSummary, Option<SourceCounters>)> {
+    let rx = Receiver::bind(&ReceiverConfig::loopback(SourceSpec {
+        kind: SourceKind::FgfsGeneric,
+        port: 0,
+    }))?;
+    let to = rx.local_addr()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let sender = std::thread::spawn(move || send_generic(fdm, to, &s));
+    let result = run_from(
+        Producer::Network(rx),
+        options,
+        link,
+        Arc::new(AtomicBool::new(false)),
+        |_| {},
+    );
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let sent = sender
+        .join()
+        .map_err(|_| anyhow::anyhow!("the sender thread panicked"))?;
+    sent?;
+    let (summary, report) = result?;
+    Ok((summary, report.map(|r| r.counters)))
+}
+
+/// One generic-protocol line (docs/design.md §12.2) of a sample.
+fn generic_line(s: &VehicleSample, out: &mut String) {
+    out.clear();
+    let d = |x: f64| x.to_degrees();
+    let ft = |x: f64| x / units::M_PER_FT;
+    let _ = writeln!(
+        out,
+        "XM1,{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.4},{:.3},{:.2},{},0",
+        s.t_s,
+        d(s.body_rates[0]),
+        d(s.body_rates[1]),
+        d(s.body_rates[2]),
+        ft(s.specific_force_body[0]),
+        ft(s.specific_force_body[1]),
+        ft(s.specific_force_body[2]),
+        d(s.euler[0]),
+        d(s.euler[1]),
+        d(s.euler[2]),
+        s.vc_mps / units::MPS_PER_KT,
+        ft(s.h_agl_m),
+        u8::from(s.weight_on_wheels)
+    );
+}
+
+/// Steps JSBSim so that sim time follows the wall clock and sends every
+/// sample to `to` until `stop` (or the end of the script).
+fn send_generic(mut fdm: Fdm, to: std::net::SocketAddr, stop: &AtomicBool) -> anyhow::Result<()> {
+    let sock = std::net::UdpSocket::bind("127.0.0.1:0").context("the sender's socket")?;
+    let start = Instant::now();
+    let t0 = fdm.sim_time();
+    let dt = fdm.dt().max(1e-4);
+    let mut line = String::new();
+    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        let wall = start.elapsed().as_secs_f64();
+        while fdm.sim_time() - t0 < wall {
+            match fdm.step()? {
+                Some(s) => {
+                    generic_line(&s, &mut line);
+                    // A refused send (nobody listening yet) is not fatal.
+                    let _ = sock.send_to(line.as_bytes(), to);
+                }
+                None => return Ok(()),
+            }
+        }
+        std::thread::sleep(Duration::from_secs_f64(dt * 0.5));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_benchmark_sender_writes_lines_the_generic_decoder_reads_back() {
+        let s = VehicleSample {
+            t_s: 12.5,
+            specific_force_body: [0.5, -0.25, -9.8],
+            body_rates: [0.1, -0.05, 0.02],
+            euler: [0.1, 0.05, 3.0],
+            vc_mps: 50.0,
+            h_agl_m: 300.0,
+            ..VehicleSample::default()
+        };
+        let mut line = String::new();
+        generic_line(&s, &mut line);
+        let d = bridge::source::fgfs_generic::decode(line.as_bytes()).unwrap();
+        assert_eq!(d.sim_t_s, Some(12.5));
+        for i in 0..3 {
+            assert!((d.sample.body_rates[i] - s.body_rates[i]).abs() < 1e-6);
+            assert!((d.sample.specific_force_body[i] - s.specific_force_body[i]).abs() < 1e-5);
+        }
+    }
 
     #[test]
     fn reads_the_servo_sim_closing_line() {

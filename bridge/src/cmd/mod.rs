@@ -6,6 +6,7 @@ pub mod config;
 pub mod cue;
 pub mod design;
 pub mod fly;
+pub mod record;
 pub mod report;
 pub mod run;
 pub mod servo_sim;

@@ -6,7 +6,7 @@ use bridge::config::CabinetConfig;
 use bridge::control_loop::fault_names;
 use bridge::fdm::{default_root, Fdm, FdmOptions};
 use bridge::flight::{load, FlyOptions};
-use bridge::runtime::{run, RunEvent, RunOptions, RunSummary};
+use bridge::runtime::{run, run_from, Producer, RunEvent, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
 use bridge::servo::supervisor::SupervisorState;
 use bridge::servo::{ServoConfig, ServoFormat};
@@ -22,12 +22,17 @@ use std::sync::Arc;
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// The JSBSim script to fly in real time.
-    #[arg(required_unless_present = "aircraft", conflicts_with = "aircraft")]
+    #[arg(required_unless_present_any = ["aircraft", "source"], conflicts_with_all = ["aircraft", "source"])]
     pub script: Option<PathBuf>,
 
-    /// Fly this aircraft from initial conditions instead of a script.
+    /// Fly this aircraft from initial conditions instead of a script (with
+    /// --source: only its motion profile is used).
     #[arg(long)]
     pub aircraft: Option<String>,
+
+    /// Motion from another simulator over UDP instead of JSBSim.
+    #[command(flatten)]
+    pub net: super::record::SourceArgs,
 
     /// Initial conditions for --aircraft (default: the data set's
     /// aircraft/NAME/reset00.xml).
@@ -139,6 +144,9 @@ impl SessionLog {
 pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     // Everything is checked before anything opens or moves.
     let (base, servo) = servo_config(&args)?;
+    if args.net.source.is_some() {
+        return run_network(&args, &base, servo);
+    }
     let (fdm, aircraft) = load_flight(&args)?;
     let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
     let (cabinet, _) = with_profile(&base, &dir, &aircraft)?;
@@ -161,18 +169,76 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     };
     let tty = std::io::stderr().is_terminal();
     let summary = run(fdm, &options, link, stop, |e| on_event(e, tty, &mut log))?;
+    finish(&summary, &[], &options, tty, &mut log)
+}
+
+/// The closing lines (and `extra`, the source's report) to the terminal
+/// and the log, then the verdict.
+fn finish(
+    summary: &RunSummary,
+    extra: &[String],
+    options: &RunOptions,
+    tty: bool,
+    log: &mut SessionLog,
+) -> anyhow::Result<()> {
     if tty {
         eprintln!();
     }
-    let rt_line = realtime_line(&summary);
+    let rt_line = realtime_line(summary);
     log.line(&rt_line);
     eprintln!("{rt_line}");
-    for line in closing_lines(&summary, &options.servo) {
-        log.line(&line);
+    for line in closing_lines(summary, &options.servo)
+        .iter()
+        .chain(extra)
+    {
+        log.line(line);
         println!("{line}");
     }
     println!("log: {}", log.path.display());
-    verdict(&summary, &mut log)
+    verdict(summary, log)
+}
+
+/// `bridge run --source …`: the same runtime with a network receiver in
+/// JSBSim's place; `--aircraft` (optional) only chooses the motion profile.
+fn run_network(args: &RunArgs, base: &CabinetConfig, servo: ServoConfig) -> anyhow::Result<()> {
+    let spec = args.net.source.expect("checked by the caller");
+    let (cabinet, profile) = match &args.aircraft {
+        Some(name) => {
+            let dir = profile_dir(args.aircraft_dir.as_deref(), None);
+            (with_profile(base, &dir, name)?.0, name.clone())
+        }
+        None => (*base, "none (the cabinet's cueing defaults)".to_string()),
+    };
+    let receiver = args.net.bind()?.expect("a source was given");
+    let link = open_link(&servo)
+        .with_context(|| format!("opening servo port {} (the seat stays parked)", servo.port))?;
+    let mut log = SessionLog::create(&args.out)?;
+    log.line(&format!(
+        "bridge run: source {spec} on {}, motion profile {profile}, port {} ({:?}), cueing {:?}",
+        args.net.source_bind, servo.port, servo.format, args.cueing
+    ));
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
+    }
+    let options = RunOptions {
+        cabinet,
+        servo,
+        algorithm: args.cueing.into(),
+        duration_s: args.duration,
+    };
+    let tty = std::io::stderr().is_terminal();
+    let (summary, report) = run_from(
+        Producer::Network(receiver),
+        &options,
+        link,
+        stop,
+        |e| on_event(e, tty, &mut log),
+    )?;
+    let extra = report
+        .map(|r| super::record::report_lines(&r))
+        .unwrap_or_default();
+    finish(&summary, &extra, &options, tty, &mut log)
 }
 
 /// The cabinet and its `[servo]` section, with the command line's
