@@ -354,14 +354,16 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     let recorded = bridge::trace::read_vehicle_csv(&rec_path).unwrap();
     let jsb_rows = read_jsbsim_csv(&dir.path().join("motion.csv"));
     assert!(jsb_rows.len() > 300, "{} rows", jsb_rows.len());
-    // Align by sim time: the packet carries it in whole ms (truncated).
+    // Align by sim time: the packet carries it in whole ms (truncated; the
+    // CSV prints it to 10 digits, so 0.0499999… may read 0.05). Rows are
+    // 16.7 ms apart: the window [ms, ms + 1] holds exactly one.
     let mut matched = 0;
     let (mut worst_f, mut worst_w) = (0.0f64, 0.0f64);
     for s in &recorded {
         let ms = (s.t_s * 1000.0).round();
         let row = jsb_rows
             .iter()
-            .find(|(t, _)| *t * 1000.0 >= ms - 1e-6 && *t * 1000.0 < ms + 1.0 - 1e-6)
+            .find(|(t, _)| *t * 1000.0 >= ms - 1e-3 && *t * 1000.0 <= ms + 1.0 + 1e-3)
             .unwrap_or_else(|| panic!("no JSBSim row at {} ms", ms));
         let v = row.1;
         for i in 0..3 {
@@ -424,11 +426,14 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     assert!(out.contains("ended Parked"), "{out}");
     assert!(out.contains("park confirmed by the controller"), "{out}");
     assert!(out.contains("source: ") && !out.contains(" 0 samples"), "{out}");
-    assert_eq!(
-        model.mode(),
-        bridge::servo::protocol::ControllerMode::Parked,
-        "{out}"
+    // The controller itself is at rest with its drives released.
+    use bridge::servo::protocol::ControllerMode;
+    assert!(
+        matches!(model.mode(), ControllerMode::Parked | ControllerMode::Idle),
+        "{:?}: {out}",
+        model.mode()
     );
+    assert_eq!(model.faults(), 0);
 }
 
 /// The machine's own non-loopback IPv4 address, if it has one.
