@@ -6,10 +6,12 @@
 //! packets, a pause, a stop, a restart of the sender and a foreign host,
 //! each with the counters and the seat's end state asserted.
 
+#![allow(clippy::needless_range_loop)]
+
 use bridge::config::CabinetConfig;
 use bridge::control_loop::{
-    run_loop, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, RunEvent, Seat,
-    SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
+    run_loop, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, RunEvent, Seat, SimulatedClock,
+    VirtualLink, ENGAGE_WINDOW_S,
 };
 use bridge::controller::Controller;
 use bridge::fdm::VehicleSample;
@@ -33,7 +35,16 @@ const KT: f64 = 1852.0 / 3600.0;
 /// `XM1,t,p,q,r,ax,ay,az,phi,theta,psi,vkt,agl,wow,frozen` (deg/s, ft/s²,
 /// deg, kt, ft).
 #[allow(clippy::too_many_arguments)]
-fn generic_line(t: f64, pqr_dps: [f64; 3], a_fps2: [f64; 3], att_deg: [f64; 3], kt: f64, agl_ft: f64, wow: bool, frozen: bool) -> Vec<u8> {
+fn generic_line(
+    t: f64,
+    pqr_dps: [f64; 3],
+    a_fps2: [f64; 3],
+    att_deg: [f64; 3],
+    kt: f64,
+    agl_ft: f64,
+    wow: bool,
+    frozen: bool,
+) -> Vec<u8> {
     format!(
         "XM1,{t:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.4},{kt:.3},{agl_ft:.2},{},{}\n",
         pqr_dps[0],
@@ -86,9 +97,17 @@ fn a_generic_line_decodes_to_what_was_encoded() {
     assert_eq!(out.sim_t_s, Some(321.25));
     assert!(!out.paused);
     let s = out.sample;
-    let want_rates = [5.5f64.to_radians(), (-3.25f64).to_radians(), 1.125f64.to_radians()];
+    let want_rates = [
+        5.5f64.to_radians(),
+        (-3.25f64).to_radians(),
+        1.125f64.to_radians(),
+    ];
     let want_f = [2.5 * FT, -0.75 * FT, -31.5 * FT];
-    let want_e = [12.5f64.to_radians(), (-4.25f64).to_radians(), 181f64.to_radians()];
+    let want_e = [
+        12.5f64.to_radians(),
+        (-4.25f64).to_radians(),
+        181f64.to_radians(),
+    ];
     for i in 0..3 {
         assert!(close(s.body_rates[i], want_rates[i], 1e-12), "{s:?}");
         assert!(close(s.specific_force_body[i], want_f[i], 1e-12), "{s:?}");
@@ -106,13 +125,25 @@ fn an_xplane_packet_decodes_to_what_was_encoded() {
     let mut d = Decoder::new(SourceKind::XPlane, None);
     // Rows in an order of the sender's choosing, with one we do not use.
     let pkt = xplane_packet(&[
-        (17, [4.5, -12.25, 270.5, 268.0, -999.0, -999.0, -999.0, -999.0]),
+        (
+            17,
+            [4.5, -12.25, 270.5, 268.0, -999.0, -999.0, -999.0, -999.0],
+        ),
         (13, [1.0; 8]),
-        (16, [0.125, -0.25, 0.0625, -999.0, -999.0, -999.0, -999.0, -999.0]),
+        (
+            16,
+            [0.125, -0.25, 0.0625, -999.0, -999.0, -999.0, -999.0, -999.0],
+        ),
         (1, [100.0, 42.5, 40.0, 0.0, -999.0, 12.0, 13.0, 1.0]),
-        (4, [0.2, -999.0, 500.0, -999.0, 1.25, 0.125, -0.0625, -999.0]),
+        (
+            4,
+            [0.2, -999.0, 500.0, -999.0, 1.25, 0.125, -0.0625, -999.0],
+        ),
         (3, [110.0, 111.0, 120.0, 125.0, -999.0, 126.0, 138.0, 144.0]),
-        (20, [47.0, -122.0, 1500.0, 1234.0, 0.0, 1490.0, 47.0, -122.0]),
+        (
+            20,
+            [47.0, -122.0, 1500.0, 1234.0, 0.0, 1490.0, 47.0, -122.0],
+        ),
     ]);
     let out = d.decode(&pkt).unwrap();
     assert!(d.take_notes().is_empty(), "all rows are there");
@@ -144,7 +175,10 @@ fn an_xplane_stream_says_which_needed_row_is_missing() {
         .decode(&xplane_packet(&[(17, [0.0; 8]), (4, [0.0; 8])]))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("row 16 (angular velocities)") && e.contains("enable"), "{e}");
+    assert!(
+        e.contains("row 16 (angular velocities)") && e.contains("enable"),
+        "{e}"
+    );
     d.decode(&xplane_packet(&[(16, [0.0; 8]), (4, [0.0; 8])]))
         .unwrap();
     let notes = d.take_notes().join("\n");
@@ -250,7 +284,10 @@ fn cabinet() -> CabinetConfig {
 fn link(time: SharedTime) -> VirtualLink {
     let model =
         SimController::new(SimConfig::from_cabinet(&cabinet(), &ServoConfig::default())).unwrap();
-    DirectLink::new(XmotionLink::new(VirtualPort::new(model, FaultPlan::default(), time)), cabinet().axes)
+    DirectLink::new(
+        XmotionLink::new(VirtualPort::new(model, FaultPlan::default(), time)),
+        cabinet().axes,
+    )
 }
 
 /// Flies the scripted sender through the receiver, the controller, the
@@ -350,7 +387,13 @@ fn loss_reordering_duplicates_and_garbage_are_dropped_and_the_seat_flies_on() {
     assert_eq!(c.resyncs, 0);
     // Each kind of undecodable datagram is reported once.
     assert_eq!(f.messages.len(), 2, "{:?}", f.messages);
-    assert!(f.messages.iter().any(|m| m.contains("expected the tag XM1")), "{:?}", f.messages);
+    assert!(
+        f.messages
+            .iter()
+            .any(|m| m.contains("expected the tag XM1")),
+        "{:?}",
+        f.messages
+    );
     // The seat flew the whole time and parked at the end.
     assert!(!washed_out(&f), "{:?}", f.states);
     assert!(f.states.contains(&(S::Running, None)), "{:?}", f.states);
@@ -370,7 +413,8 @@ fn a_paused_sender_holds_then_washes_out_to_neutral_and_parks() {
     let f = fly(SourceKind::FgfsGeneric, script, 12.0);
     assert_eq!(f.counters.paused, k as u64);
     assert!(
-        f.states.contains(&(S::Washout, Some(StopReason::FeedStale))),
+        f.states
+            .contains(&(S::Washout, Some(StopReason::FeedStale))),
         "{:?}",
         f.states
     );
@@ -387,7 +431,11 @@ fn a_sender_that_stops_is_washed_out_and_parked_by_the_stale_feed_path() {
         .position(|s| *s == (S::Washout, Some(StopReason::FeedStale)))
         .unwrap_or_else(|| panic!("{:?}", f.states));
     // Washed out to neutral, then parked, by the supervisor alone.
-    assert!(f.states[i..].iter().any(|s| s.0 == S::Parking), "{:?}", f.states);
+    assert!(
+        f.states[i..].iter().any(|s| s.0 == S::Parking),
+        "{:?}",
+        f.states
+    );
     assert_eq!(f.summary.final_state, S::Parked);
     assert_eq!(f.counters.samples, 360);
 }
@@ -417,7 +465,11 @@ fn packets_from_a_host_not_allowed_never_move_the_seat() {
     assert!(f.counters.datagrams > 100, "{:?}", f.counters);
     assert_eq!(f.counters.foreign, f.counters.datagrams);
     assert_eq!(f.counters.samples, 0);
-    assert!(matches!(f.summary.end, LoopEnd::NeverEngaged(_)), "{:?}", f.summary.end);
+    assert!(
+        matches!(f.summary.end, LoopEnd::NeverEngaged(_)),
+        "{:?}",
+        f.summary.end
+    );
     assert_eq!(f.summary.final_state, S::Parked);
     assert!(f.messages[0].contains("192.0.2.7"), "{:?}", f.messages);
 }
@@ -428,8 +480,14 @@ fn an_xplane_feed_flies_and_garbage_sizes_are_counted() {
     for k in 0..(8 * 30) {
         let t = k as f64 / 30.0;
         let pkt = xplane_packet(&[
-            (16, [0.02 * (t as f32).sin(), 0.01, 0.03, 0.0, 0.0, 0.0, 0.0, 0.0]),
-            (4, [0.2, 0.0, 0.0, 0.0, 1.0, 0.05 * (t as f32).cos(), 0.0, 0.0]),
+            (
+                16,
+                [0.02 * (t as f32).sin(), 0.01, 0.03, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ),
+            (
+                4,
+                [0.2, 0.0, 0.0, 0.0, 1.0, 0.05 * (t as f32).cos(), 0.0, 0.0],
+            ),
             (1, [t as f32, t as f32 + 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         ]);
         if k % 40 == 0 {

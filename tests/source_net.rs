@@ -17,6 +17,8 @@
 //!
 //! Waits are loops with generous deadlines that only bound a hung test.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use bridge::config::CabinetConfig;
@@ -104,7 +106,10 @@ fn install() -> Result<JsbsimPy, String> {
         .join(format!("jsbsim-1.3.3-{}", &WHEELS[0].2[..12]));
     let site = dir.join("site");
     let marker = dir.join("installed");
-    let py = run_ok(Command::new("python3").arg("--version"), "python3 --version")?;
+    let py = run_ok(
+        Command::new("python3").arg("--version"),
+        "python3 --version",
+    )?;
     if !py.contains("Python 3.11") {
         return Err(format!(
             "the pinned wheels are CPython 3.11 builds; python3 here is {}",
@@ -138,8 +143,15 @@ fn install() -> Result<JsbsimPy, String> {
         }
         let _ = std::fs::remove_dir_all(&site);
         let mut c = Command::new("python3");
-        c.args(["-m", "pip", "install", "--no-deps", "--no-index", "--target"])
-            .arg(&site);
+        c.args([
+            "-m",
+            "pip",
+            "install",
+            "--no-deps",
+            "--no-index",
+            "--target",
+        ])
+        .arg(&site);
         for (_, file, _) in WHEELS {
             c.arg(dl.join(file));
         }
@@ -150,7 +162,10 @@ fn install() -> Result<JsbsimPy, String> {
     let j = JsbsimPy { site };
     let v = run_ok(j.command().arg("--version"), "jsbsim --version")?;
     if !v.starts_with("1.3.3") {
-        return Err(format!("jsbsim --version says {:?}, 1.3.3 expected", v.trim()));
+        return Err(format!(
+            "jsbsim --version says {:?}, 1.3.3 expected",
+            v.trim()
+        ));
     }
     Ok(j)
 }
@@ -277,7 +292,11 @@ impl Proc {
             if let Some(s) = self.child.try_wait().unwrap() {
                 panic!("exited {s} before {text:?}: {}", self.err.lock().unwrap());
             }
-            assert!(t.elapsed() < PATIENCE, "no {text:?}: {}", self.err.lock().unwrap());
+            assert!(
+                t.elapsed() < PATIENCE,
+                "no {text:?}: {}",
+                self.err.lock().unwrap()
+            );
             std::thread::sleep(Duration::from_millis(20));
         }
     }
@@ -315,7 +334,10 @@ fn read_jsbsim_csv(path: &Path) -> Vec<(f64, [f64; 6])> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    assert!(header.contains("a-pilot-x-ft_sec2") && header.contains("p-rad_sec"), "{header}");
+    assert!(
+        header.contains("a-pilot-x-ft_sec2") && header.contains("p-rad_sec"),
+        "{header}"
+    );
     lines
         .map(|l| {
             let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
@@ -370,14 +392,25 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
             let want = v[i] * 0.3048;
             let err = (s.specific_force_body[i] - want).abs();
             // One f32 rounding of the ft/s² value.
-            assert!(err <= 1.2e-7 * want.abs() + 1e-12, "t {} f{i}: {} vs {want}", s.t_s, s.specific_force_body[i]);
+            assert!(
+                err <= 1.2e-7 * want.abs() + 1e-12,
+                "t {} f{i}: {} vs {want}",
+                s.t_s,
+                s.specific_force_body[i]
+            );
             worst_f = worst_f.max(err / want.abs().max(1e-9));
         }
         let scale = v[3].abs() + v[4].abs() + v[5].abs();
         for i in 0..3 {
             let err = (s.body_rates[i] - v[3 + i]).abs();
             // Body rates from f32 Euler angles and Euler-angle rates.
-            assert!(err <= 1e-6 * scale + 1e-9, "t {} w{i}: {} vs {}", s.t_s, s.body_rates[i], v[3 + i]);
+            assert!(
+                err <= 1e-6 * scale + 1e-9,
+                "t {} w{i}: {} vs {}",
+                s.t_s,
+                s.body_rates[i],
+                v[3 + i]
+            );
             worst_w = worst_w.max(err);
         }
         matched += 1;
@@ -388,8 +421,15 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     );
     // Loopback at 60 Hz: nothing is lost but the packets sent before the
     // socket was read.
-    assert!(matched * 100 >= jsb_rows.len() * 95, "{matched} of {}", jsb_rows.len());
-    assert!(out.contains(&format!("wrote {} samples", recorded.len())), "{out}");
+    assert!(
+        matched * 100 >= jsb_rows.len() * 95,
+        "{matched} of {}",
+        jsb_rows.len()
+    );
+    assert!(
+        out.contains(&format!("wrote {} samples", recorded.len())),
+        "{out}"
+    );
 
     // 2. bridge run --source fgfs-native on the same feed drives servo-sim
     //    and ends parked.
@@ -425,7 +465,10 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     assert!(log.contains("state Washout (FeedStale)"), "{log}");
     assert!(out.contains("ended Parked"), "{out}");
     assert!(out.contains("park confirmed by the controller"), "{out}");
-    assert!(out.contains("source: ") && !out.contains(" 0 samples"), "{out}");
+    assert!(
+        out.contains("source: ") && !out.contains(" 0 samples"),
+        "{out}"
+    );
     // The controller itself is at rest with its drives released.
     use bridge::servo::protocol::ControllerMode;
     assert!(
@@ -491,7 +534,8 @@ fn a_socket_open_to_the_network_takes_only_loopback_and_allowed_hosts() {
     for k in 0..5 {
         lan.send_to(&generic(k as f64), dest).unwrap();
     }
-    lo.send_to(&generic(10.0), ("127.0.0.1", spec.port)).unwrap();
+    lo.send_to(&generic(10.0), ("127.0.0.1", spec.port))
+        .unwrap();
     let samples = drain(&mut rx, 6);
     let c = rx.report().counters;
     assert_eq!((c.foreign, c.samples, samples), (5, 1, 1), "{c:?}");
@@ -517,12 +561,21 @@ fn the_default_bind_is_loopback_and_a_bad_source_is_refused_before_anything_open
     .unwrap();
     assert!(rx.local_addr().unwrap().ip().is_loopback());
     let out = Command::new(env!("CARGO_BIN_EXE_bridge"))
-        .args(["record", "--source", "msfs:1234", "--out", "/nonexistent/x.csv"])
+        .args([
+            "record",
+            "--source",
+            "msfs:1234",
+            "--out",
+            "/nonexistent/x.csv",
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("msfs:1234") && err.contains("expected fgfs-native"), "{err}");
+    assert!(
+        err.contains("msfs:1234") && err.contains("expected fgfs-native"),
+        "{err}"
+    );
 }
 
 /// The virtual controller on a pty, on its own thread (as tests/run.rs).

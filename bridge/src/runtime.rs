@@ -193,6 +193,9 @@ pub enum Producer {
     Network(NetReceiver),
 }
 
+/// A run's summary and, for a network producer, the receiver's report.
+pub type RunOutcome = (RunSummary, Option<ReceiverReport>);
+
 /// [`run`] with any [`Producer`]; also returns the network receiver's
 /// report (counters and messages) when the producer was one.
 pub fn run_from(
@@ -201,7 +204,7 @@ pub fn run_from(
     link: Box<dyn ServoLink + Send>,
     stop: Arc<AtomicBool>,
     mut events: impl FnMut(RunEvent),
-) -> Result<(RunSummary, Option<ReceiverReport>), RuntimeError> {
+) -> Result<RunOutcome, RuntimeError> {
     let cab = &options.cabinet;
     let mut controller = Controller::new(cab, options.algorithm)?;
     let settings = LoopSettings {
@@ -239,7 +242,7 @@ pub fn run_from(
         },
     )?;
 
-    std::thread::scope(|scope| -> Result<(RunSummary, Option<ReceiverReport>), RuntimeError> {
+    std::thread::scope(|scope| -> Result<RunOutcome, RuntimeError> {
         let dyn_stop = stop.clone();
         let done = feed_done.clone();
         let ended = &loop_ended;
@@ -286,7 +289,8 @@ pub fn run_from(
         relay_events(&event_rx, &mut events);
         let control = control.join();
         loop_ended.store(true, Ordering::Relaxed);
-        let (summary, control_fifo, slack) = control.map_err(|_| RuntimeError::Thread("control"))?;
+        let (summary, control_fifo, slack) =
+            control.map_err(|_| RuntimeError::Thread("control"))?;
         let dyn_result = dynamics
             .join()
             .map_err(|_| RuntimeError::Thread("dynamics"))?;

@@ -16,11 +16,11 @@ use bridge::fdm::{Fdm, VehicleSample};
 use bridge::runtime::{
     run, run_from, timer_baseline, Producer, RealtimeOutcome, RunOptions, RunSummary,
 };
+use bridge::servo::link::open_link;
 use bridge::servo::link::ServoLink;
+use bridge::servo::ServoConfig;
 use bridge::source::receiver::{Receiver, ReceiverConfig, SourceCounters};
 use bridge::source::{units, SourceKind, SourceSpec};
-use bridge::servo::link::open_link;
-use bridge::servo::ServoConfig;
 use clap::{Args, Subcommand, ValueEnum};
 use cueing::Algorithm;
 use serde::Serialize;
@@ -106,7 +106,12 @@ pub struct RealtimeArgs {
     /// thread hands samples to the loop) and `network` (the same JSBSim
     /// flight sent as fgfs-generic datagrams over loopback to the bridge's
     /// UDP receiver: packet arrival to wire).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "in-process,network")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "in-process,network"
+    )]
     pub feeds: Vec<FeedChoice>,
 }
 

@@ -187,10 +187,7 @@ fn finish(
     let rt_line = realtime_line(summary);
     log.line(&rt_line);
     eprintln!("{rt_line}");
-    for line in closing_lines(summary, &options.servo)
-        .iter()
-        .chain(extra)
-    {
+    for line in closing_lines(summary, &options.servo).iter().chain(extra) {
         log.line(line);
         println!("{line}");
     }
@@ -228,13 +225,9 @@ fn run_network(args: &RunArgs, base: &CabinetConfig, servo: ServoConfig) -> anyh
         duration_s: args.duration,
     };
     let tty = std::io::stderr().is_terminal();
-    let (summary, report) = run_from(
-        Producer::Network(receiver),
-        &options,
-        link,
-        stop,
-        |e| on_event(e, tty, &mut log),
-    )?;
+    let (summary, report) = run_from(Producer::Network(receiver), &options, link, stop, |e| {
+        on_event(e, tty, &mut log)
+    })?;
     let extra = report
         .map(|r| super::record::report_lines(&r))
         .unwrap_or_default();

@@ -157,7 +157,10 @@ mod tests {
     /// in order, as its chunks' properties.
     #[test]
     fn the_shipped_protocol_file_matches_the_decoder() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../flightgear/Protocol/xmotion.xml");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../flightgear/Protocol/xmotion.xml"
+        );
         let text = std::fs::read_to_string(path).unwrap();
         let doc = roxmltree::Document::parse(&text).unwrap();
         let chunks: Vec<_> = doc

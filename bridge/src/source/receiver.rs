@@ -316,7 +316,9 @@ impl Receiver {
             tracing::warn!("{note}");
             self.report.messages.push(note);
         }
-        let arrival_s = at.saturating_duration_since(self.status.origin).as_secs_f64();
+        let arrival_s = at
+            .saturating_duration_since(self.status.origin)
+            .as_secs_f64();
         let c = &mut self.report.counters;
         let t = match self.timeline.judge(&decoded, arrival_s) {
             Verdict::Take(t) => t,
@@ -364,7 +366,11 @@ impl Receiver {
 
     /// Receives until `stop` is set or `out`'s receiver is gone, handing
     /// each new sample over with `try_send`; returns the report.
-    pub fn run(mut self, out: &Sender<(Instant, VehicleSample)>, stop: &AtomicBool) -> ReceiverReport {
+    pub fn run(
+        mut self,
+        out: &Sender<(Instant, VehicleSample)>,
+        stop: &AtomicBool,
+    ) -> ReceiverReport {
         // Larger than any accepted datagram, so an oversized one is seen as such.
         let mut buf = vec![0u8; 4096];
         while !stop.load(Ordering::Relaxed) {

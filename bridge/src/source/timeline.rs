@@ -166,10 +166,7 @@ mod tests {
         let d = Decoded::default();
         assert_eq!(tl.judge(&d, 1.0), Verdict::Take(1.0));
         assert_eq!(tl.judge(&d, 1.0), Verdict::Take(1.0 + MIN_STEP_S));
-        let rep = Decoded {
-            repeat: true,
-            ..d
-        };
+        let rep = Decoded { repeat: true, ..d };
         assert_eq!(tl.judge(&rep, 2.0), Verdict::Repeat);
     }
 }

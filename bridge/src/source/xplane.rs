@@ -56,7 +56,11 @@ const OPTIONAL: [(i32, &str, &str); 4] = [
         "samples are stamped on arrival, so a pause is not seen as such",
     ),
     (ROW_ATTITUDE, "pitch, roll, headings", "attitude reads 0"),
-    (ROW_SPEEDS, "speeds (indicated airspeed)", "airspeed reads 0"),
+    (
+        ROW_SPEEDS,
+        "speeds (indicated airspeed)",
+        "airspeed reads 0",
+    ),
     (
         ROW_POSITION,
         "lat, lon, altitude (above ground)",
@@ -222,7 +226,10 @@ mod tests {
             .decode(&encode(&[(ROW_RATES, [0.0; 8])]))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("row 4 (g-loads)") && !e.contains("row 16"), "{e}");
+        assert!(
+            e.contains("row 4 (g-loads)") && !e.contains("row 16"),
+            "{e}"
+        );
         let e = d.decode(&encode(&[(3, [0.0; 8])])).unwrap_err().to_string();
         assert!(e.contains("row 16") && e.contains("row 4"), "{e}");
     }
