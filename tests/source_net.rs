@@ -618,3 +618,47 @@ impl Sim {
         self.handle.take().unwrap().join().unwrap()
     }
 }
+
+#[test]
+fn a_flood_of_garbage_is_read_through_and_the_newest_sample_still_arrives() {
+    let spec = SourceSpec {
+        kind: SourceKind::FgfsGeneric,
+        port: free_udp_port(),
+    };
+    let rx = Receiver::bind(&ReceiverConfig::loopback(spec)).unwrap();
+    let (tx, samples) = crossbeam_channel::bounded(64);
+    let stop = AtomicBool::new(false);
+    let to = ("127.0.0.1", spec.port);
+    let (report, newest) = std::thread::scope(|s| {
+        let h = s.spawn(|| rx.run(&tx, &stop));
+        let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let junk = [0x5Au8; 300];
+        for k in 0..20_000u32 {
+            let _ = sock.send_to(&junk, to);
+            if k % 1000 == 0 {
+                let _ = sock.send_to(&generic(f64::from(k) * 1e-3), to);
+            }
+        }
+        // After the flood, one last sample at the newest sim time.
+        std::thread::sleep(Duration::from_millis(100));
+        sock.send_to(&generic(100.0), to).unwrap();
+        let t = Instant::now();
+        let mut newest = None;
+        while newest.is_none_or(|n: f64| n < 100.0) && t.elapsed() < Duration::from_secs(20) {
+            if let Ok((_, s)) = samples.recv_timeout(Duration::from_millis(50)) {
+                newest = Some(s.t_s);
+            }
+        }
+        stop.store(true, Ordering::Relaxed);
+        (h.join().unwrap(), newest)
+    });
+    let c = report.counters;
+    println!("{}", c.line());
+    assert_eq!(newest, Some(100.0), "{c:?}");
+    // Every datagram read was either junk (refused, counted) or a sample;
+    // the kernel may have dropped some of the flood before it was read.
+    assert_eq!(c.datagrams, c.bad_version + c.samples + c.behind, "{c:?}");
+    assert!(c.bad_version > 0);
+    // Logged once, however many.
+    assert_eq!(report.messages.len(), 1, "{:?}", report.messages);
+}
