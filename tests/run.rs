@@ -531,6 +531,8 @@ fn bench_realtime_measures_every_figure() {
             "100",
             "--load",
             "on",
+            "--feeds",
+            "in-process",
             "--out",
         ])
         .arg(out.path())

@@ -662,3 +662,43 @@ fn a_flood_of_garbage_is_read_through_and_the_newest_sample_still_arrives() {
     // Logged once, however many.
     assert_eq!(report.messages.len(), 1, "{:?}", report.messages);
 }
+
+#[test]
+fn bench_realtime_measures_the_network_path_beside_the_in_process_feed() {
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let p = Proc::spawn(&[
+        "bench",
+        "realtime",
+        script.to_str().unwrap(),
+        "--duration",
+        "2",
+        "--baseline-duration",
+        "0",
+        "--rates",
+        "100",
+        "--load",
+        "off",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    let (code, stdout, stderr) = p.finish();
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("realtime.json")).unwrap())
+            .unwrap();
+    let runs = json.as_array().unwrap();
+    let feeds: Vec<&str> = runs.iter().map(|r| r["feed"].as_str().unwrap()).collect();
+    assert_eq!(feeds, ["in-process", "network"]);
+    let net = &runs[1];
+    assert_eq!(net["final_state"], "Parked", "{net}");
+    // The receiver took the flight's samples, and commands built from them
+    // reached the wire (a measured latency).
+    assert!(net["source"]["samples"].as_u64().unwrap() > 100, "{net}");
+    assert_eq!(net["source"]["bad_size"], 0, "{net}");
+    assert!(net["feed_to_wire_us"][1].as_f64().unwrap() > 0.0, "{net}");
+    assert!(
+        stdout.contains("Network path, 100 Hz idle: packet arrival to wire p99"),
+        "{stdout}"
+    );
+}
