@@ -702,3 +702,73 @@ fn bench_realtime_measures_the_network_path_beside_the_in_process_feed() {
         "{stdout}"
     );
 }
+
+#[test]
+fn a_recorded_generic_feed_with_a_restart_is_a_trace_bridge_cue_scores() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_udp_port();
+    let rec_path = dir.path().join("flight.csv");
+    let mut rec = Proc::spawn(&[
+        "record",
+        "--source",
+        &format!("fgfs-generic:{port}"),
+        "--out",
+        rec_path.to_str().unwrap(),
+    ]);
+    rec.wait_for("listening on udp");
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = ("127.0.0.1", port);
+    let line = |t: f64| {
+        format!(
+            "XM1,{t:.4},{:.5},{:.5},0.5,{:.5},0.2,-32.17,3,2,90,100,1000,0,0\n",
+            5.0 * (t * 0.8).sin(),
+            3.0 * (t * 1.1).cos(),
+            2.0 * (t * 0.6).sin()
+        )
+    };
+    // 12 s of sim time, a duplicate now and then, then the sender restarts
+    // at sim time 0 for another 12 s. Sent faster than real time: sim time,
+    // not arrival, orders the samples.
+    let mut sent = 0;
+    for (k, t0) in [(0, 300.0), (1, 0.0)] {
+        for i in 0..720 {
+            let t = t0 + f64::from(i) / 60.0;
+            sock.send_to(line(t).as_bytes(), to).unwrap();
+            if i % 100 == 0 {
+                sock.send_to(line(t).as_bytes(), to).unwrap();
+            }
+            sent += 1;
+            std::thread::sleep(Duration::from_micros(700));
+        }
+        if k == 0 {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    rec.interrupt();
+    let (code, out, err) = rec.finish();
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("1 re-syncs"), "{out}");
+    let trace = bridge::trace::read_vehicle_csv(&rec_path).unwrap();
+    assert!(
+        trace.len() * 100 >= sent * 95,
+        "{} of {sent}: {out}",
+        trace.len()
+    );
+    // Time only increases through the restart (the reader checks it too).
+    assert!(trace.windows(2).all(|w| w[1].t_s > w[0].t_s));
+    let cue_dir = dir.path().join("cue");
+    let cue = Command::new(env!("CARGO_BIN_EXE_bridge"))
+        .args(["cue", "--input"])
+        .arg(&rec_path)
+        .arg("--out")
+        .arg(&cue_dir)
+        .output()
+        .unwrap();
+    assert!(
+        cue.status.success(),
+        "bridge cue: {}",
+        String::from_utf8_lossy(&cue.stderr)
+    );
+    assert!(cue_dir.join("report.json").is_file());
+}
