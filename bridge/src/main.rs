@@ -48,6 +48,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// The pilot's input devices: list them, or watch live values for calibration.
     Controls(cmd::controls::ControlsArgs),
+    /// Record another simulator's motion (FlightGear, X-Plane over UDP) as a vehicle.csv trace.
+    Record(cmd::record::RecordArgs),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::ServoSim(args) => cmd::servo_sim::run_servo_sim(args),
         Command::Bench(args) => cmd::bench::run_bench(args),
         Command::Controls(args) => cmd::controls::run_controls(args),
+        Command::Record(args) => cmd::record::run_record(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@ pub mod controls;
 pub mod cue;
 pub mod design;
 pub mod fly;
+pub mod record;
 pub mod report;
 pub mod run;
 pub mod servo_sim;
