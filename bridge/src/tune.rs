@@ -11,9 +11,12 @@
 //! order, so a run gives the same bits whatever the number of threads.
 //!
 //! What is tuned ([`tuned_params`]): the onset channel (gain, high-pass and
-//! washout break frequencies), the tilt scale, the rotation channel's
-//! high-pass break frequencies, the yaw washout's return rate (at most the
-//! default 2°/s), the pitch/roll acceleration
+//! washout break frequencies), the tilt scale and its low-pass break
+//! frequency, the rotation channel's high-pass break frequencies (yaw's
+//! down to 0.01 rad/s, on log10), the yaw washout's return rate (at most the
+//! default 2°/s), the perceptual rotation washout's dead band, excursion
+//! budget, return frequency and return rate (at most the canal threshold;
+//! docs/design.md §5.4), the pitch/roll acceleration
 //! bound — which may only **tighten** ([`apply`] caps it at the start's
 //! value; `bridge tune` starts from the profile's, the head-onset bound
 //! `ℓ·α` its riders have) — and `roma`'s weights `K_p`, `K_e`; for
@@ -37,7 +40,7 @@
 //!      + above_still_weight · mean(max(0, P_seat / P_still − 1))
 //!      + clwf_weight        · mean(max(0, P_seat / P_clwf − 0.7))
 //!      + onset_weight       · mean over flights and x, y of max(0, E_seat / E_clwf − 1)
-//!      + false_cue_weight   · max(0, false-cue fraction − false_cue_allowance)
+//!      + false_cue_weight   · max(0, false-cue fraction − still seat's − false_cue_allowance)
 //!      + head_bound_weight  · fraction of ticks whose sent head onset is above the bound
 //!      + limiter_weight     · fraction of ticks on which the last limiter acted
 //! ```
@@ -49,8 +52,10 @@
 //! perception gain is not bought with the onset metric. The false-cue fraction is the report's (the share of ticks on
 //! which the seat's perceived signal is above threshold on some channel
 //! while the aircraft's is below it, or both are above with opposite signs),
-//! over all ticks of all flights; up to `false_cue_allowance` (1 %) of ticks
-//! costs nothing. The head-bound and limiter counts are the report's too.
+//! over all ticks of all flights, less the still seat's on the same ticks
+//! (the floor no rotation seat can lower: mostly `f_z` while the aircraft is
+//! near 0 g, which a seat that cannot heave always misses); up to
+//! `false_cue_allowance` (1 %) of ticks above that floor costs nothing. The head-bound and limiter counts are the report's too.
 
 use crate::config::CabinetConfig;
 use crate::fdm::VehicleSample;
@@ -168,19 +173,31 @@ const fn param(name: &'static str, lo: f64, hi: f64, log: bool) -> TunedParam {
 }
 
 /// `roma`'s parameters: the onset, tilt and rotation channels, the yaw
-/// return rate, the acceleration bound, and ROMA's weights.
-const ROMA: [TunedParam; 10] = [
+/// return rate, the acceleration bound, ROMA's weights, and the perceptual
+/// rotation washout (docs/design.md §5.4; it acts only where the profile
+/// sets `perceptual.enabled`).
+const ROMA: [TunedParam; 15] = [
     param("onset.gain", 0.05, 1.0, false),
     param("onset.hp_freq_rad_s", 0.5, 6.0, false),
     param("onset.washout_freq_rad_s", 0.05, 2.0, false),
     param("tilt.ks", 0.0, 1.0, false),
     param("rotation.pitch_roll_hp_freq_rad_s", 0.2, 8.0, false),
-    param("rotation.yaw_hp_freq_rad_s", 0.1, 3.0, false),
-    // 0.3°/s to 2°/s: at most the default (the yaw canal threshold is 1.5°/s).
-    param("washout.yaw_indifference_rad_s", 0.005, 0.035, false),
+    // Down to 0.01 rad/s: on an unlimited turntable the yaw need hardly wash out.
+    param("rotation.yaw_hp_freq_rad_s", -2.0, 0.5, true),
+    // 0.1°/s to 2°/s: at most the default (the yaw canal threshold is 1.5°/s).
+    param("washout.yaw_indifference_rad_s", 0.002, 0.035, false),
     param("limits.pitch_roll_accel_rad_s2", 0.2, 6.0, false),
     param("roma.kp", 0.0, 5.0, true),
     param("roma.ke", 0.0, 30.0, false),
+    // The perceptual washout: its return rate at most the canal threshold
+    // (2.04°/s roll, 2.07°/s pitch), so going back is not felt.
+    param("perceptual.dead_band_rad_s", 0.0, 0.035, false),
+    param("perceptual.excursion_rad", 0.002, 0.1, false),
+    param("perceptual.return_freq_rad_s", 0.1, 5.0, false),
+    param("perceptual.return_rate_rad_s", 0.005, 0.035, false),
+    // How fast the tilt follows a sustained force (its rate and acceleration
+    // limits, perception thresholds, are not tuned).
+    param("tilt.lp_freq_rad_s", 0.5, 8.0, false),
 ];
 
 /// `roma-accel`'s parameters: its own only; the shared ones are the
@@ -213,6 +230,7 @@ pub fn apply(p: &mut CueingParams, tuned: &[TunedParam], x: &[f64]) {
             "onset.hp_freq_rad_s" => p.onset.hp_freq_rad_s = v,
             "onset.washout_freq_rad_s" => p.onset.washout_freq_rad_s = v,
             "tilt.ks" => p.tilt.ks = v,
+            "tilt.lp_freq_rad_s" => p.tilt.lp_freq_rad_s = v,
             "rotation.pitch_roll_hp_freq_rad_s" => p.rotation.pitch_roll_hp_freq_rad_s = v,
             "rotation.yaw_hp_freq_rad_s" => p.rotation.yaw_hp_freq_rad_s = v,
             "washout.yaw_indifference_rad_s" => p.washout.yaw_indifference_rad_s = v,
@@ -221,6 +239,10 @@ pub fn apply(p: &mut CueingParams, tuned: &[TunedParam], x: &[f64]) {
             "roma_accel.kp" => p.roma_accel.kp = v,
             "roma_accel.ke" => p.roma_accel.ke = v,
             "roma_accel.pull_freq_rad_s" => p.roma_accel.pull_freq_rad_s = v,
+            "perceptual.dead_band_rad_s" => p.perceptual.dead_band_rad_s = v,
+            "perceptual.excursion_rad" => p.perceptual.excursion_rad = v,
+            "perceptual.return_freq_rad_s" => p.perceptual.return_freq_rad_s = v,
+            "perceptual.return_rate_rad_s" => p.perceptual.return_rate_rad_s = v,
             "limits.pitch_roll_accel_rad_s2" => {
                 p.limits.pitch_roll_accel_rad_s2 = v.min(p.limits.pitch_roll_accel_rad_s2)
             }
@@ -240,6 +262,7 @@ pub fn values(p: &CueingParams, tuned: &[TunedParam]) -> Vec<(&'static str, f64)
                 "onset.hp_freq_rad_s" => p.onset.hp_freq_rad_s,
                 "onset.washout_freq_rad_s" => p.onset.washout_freq_rad_s,
                 "tilt.ks" => p.tilt.ks,
+                "tilt.lp_freq_rad_s" => p.tilt.lp_freq_rad_s,
                 "rotation.pitch_roll_hp_freq_rad_s" => p.rotation.pitch_roll_hp_freq_rad_s,
                 "rotation.yaw_hp_freq_rad_s" => p.rotation.yaw_hp_freq_rad_s,
                 "washout.yaw_indifference_rad_s" => p.washout.yaw_indifference_rad_s,
@@ -248,6 +271,10 @@ pub fn values(p: &CueingParams, tuned: &[TunedParam]) -> Vec<(&'static str, f64)
                 "roma_accel.kp" => p.roma_accel.kp,
                 "roma_accel.ke" => p.roma_accel.ke,
                 "roma_accel.pull_freq_rad_s" => p.roma_accel.pull_freq_rad_s,
+                "perceptual.dead_band_rad_s" => p.perceptual.dead_band_rad_s,
+                "perceptual.excursion_rad" => p.perceptual.excursion_rad,
+                "perceptual.return_freq_rad_s" => p.perceptual.return_freq_rad_s,
+                "perceptual.return_rate_rad_s" => p.perceptual.return_rate_rad_s,
                 "limits.pitch_roll_accel_rad_s2" => p.limits.pitch_roll_accel_rad_s2,
                 other => unreachable!("no such tuned parameter {other}"),
             };
@@ -327,6 +354,9 @@ pub struct FlightMetrics {
     /// Fraction of the flight's ticks with a perception false cue on any
     /// channel.
     pub false_cue_fraction: f64,
+    /// The same fraction for the still seat (the floor no rotation seat
+    /// can lower: mostly `f_z` when the aircraft is near 0 g).
+    pub still_false_cue_fraction: f64,
     /// Ticks whose sent head onset exceeds the bound.
     pub head_bound_ticks: u64,
     /// Ticks on which the last limiter acted.
@@ -382,6 +412,7 @@ pub fn flight_metrics(
         ratios,
         onset_vs_clwf: [rel(o.x, oc.x), rel(o.y, oc.y)],
         false_cue_fraction: seat.false_cue_fraction,
+        still_false_cue_fraction: still.false_cue_fraction,
         head_bound_ticks: seat.head_bound_ticks,
         limited_ticks: seat.limited_ticks,
         ticks,
@@ -412,6 +443,9 @@ pub struct Score {
     pub segments_above_still: usize,
     /// Fraction of all ticks with a perception false cue.
     pub false_cue_fraction: f64,
+    /// The still seat's fraction on the same ticks (the floor the cost
+    /// does not charge).
+    pub still_false_cue_fraction: f64,
     /// Fraction of all ticks whose sent head onset is above the bound.
     pub head_bound_fraction: f64,
     /// Fraction of all ticks on which the last limiter acted.
@@ -430,6 +464,7 @@ impl Score {
             segments: 0,
             segments_above_still: 0,
             false_cue_fraction: f64::NAN,
+            still_false_cue_fraction: f64::NAN,
             head_bound_fraction: f64::NAN,
             limited_fraction: f64::NAN,
         }
@@ -446,7 +481,8 @@ pub fn score(
     if params.validate().is_err() {
         return Score::invalid();
     }
-    let (mut ratios, mut fc, mut hb, mut lim, mut n) = (Vec::new(), 0.0, 0, 0, 0);
+    let (mut ratios, mut fc, mut fc_still, mut hb, mut lim, mut n) =
+        (Vec::new(), 0.0, 0.0, 0, 0, 0);
     let (mut vs_clwf, mut onset_excess, mut onset_worse) = (Vec::new(), 0.0, 0);
     for f in flights {
         let Some(m) = flight_metrics(cabinet, params, f) else {
@@ -468,6 +504,7 @@ pub fn score(
             .sum::<f64>()
             / 2.0;
         fc += m.false_cue_fraction * m.ticks as f64;
+        fc_still += m.still_false_cue_fraction * m.ticks as f64;
         hb += m.head_bound_ticks;
         lim += m.limited_ticks;
         n += m.ticks;
@@ -477,6 +514,7 @@ pub fn score(
     let mean = ratios.iter().sum::<f64>() / k;
     let excess = ratios.iter().map(|r| (r - 1.0).max(0.0)).sum::<f64>() / k;
     let (fcf, hbf, limf) = (frac(fc), frac(hb as f64), frac(lim as f64));
+    let fcs = frac(fc_still);
     let kc = vs_clwf.len().max(1) as f64;
     let clwf_excess = vs_clwf
         .iter()
@@ -488,7 +526,7 @@ pub fn score(
         + obj.above_still_weight * excess
         + obj.clwf_weight * clwf_excess
         + obj.onset_weight * onset_excess
-        + obj.false_cue_weight * (fcf - obj.false_cue_allowance).max(0.0)
+        + obj.false_cue_weight * (fcf - fcs - obj.false_cue_allowance).max(0.0)
         + obj.head_bound_weight * hbf
         + obj.limiter_weight * limf;
     Score {
@@ -504,6 +542,7 @@ pub fn score(
         segments: ratios.len(),
         segments_above_still: ratios.iter().filter(|r| **r > 1.0).count(),
         false_cue_fraction: fcf,
+        still_false_cue_fraction: fcs,
         head_bound_fraction: hbf,
         limited_fraction: limf,
     }
@@ -630,10 +669,21 @@ mod tests {
     #[test]
     fn apply_and_values_agree() {
         let mut p = CueingParams::default();
-        let x = [0.4, 2.0, 0.3, 0.5, 1.5, 0.7, 0.02, 9.0, 3.0, 5.0];
+        let x = [
+            0.4, 2.0, 0.3, 0.5, 1.5, -1.0, 0.02, 9.0, 3.0, 5.0, 0.01, 0.03, 2.0, 0.02, 4.0,
+        ];
         apply(&mut p, &ROMA, &x);
         let v = values(&p, &ROMA);
         assert_eq!(v[0], ("onset.gain", 0.4));
+        assert!(
+            (v[5].1 - 0.1).abs() < 1e-12,
+            "yaw high-pass searched on log10"
+        );
+        assert_eq!(v[10], ("perceptual.dead_band_rad_s", 0.01));
+        assert_eq!(v[11], ("perceptual.excursion_rad", 0.03));
+        assert_eq!(v[12], ("perceptual.return_freq_rad_s", 2.0));
+        assert_eq!(v[13], ("perceptual.return_rate_rad_s", 0.02));
+        assert_eq!(v[14], ("tilt.lp_freq_rad_s", 4.0));
         assert_eq!(v[3], ("tilt.ks", 0.5));
         assert_eq!(v[4], ("rotation.pitch_roll_hp_freq_rad_s", 1.5));
         assert_eq!(v[6], ("washout.yaw_indifference_rad_s", 0.02));

@@ -1,6 +1,7 @@
 //! One full 3-axis cueing step (CLWF + YWF + ROMA + AWF, box workspace, no
 //! kinematics), the same with the acceleration-space blend (`roma-accel`),
-//! and the CLWF-only chain. Target: < 200 ns median.
+//! the CLWF-only chain, and ROMA with the perceptual rotation washout.
+//! Target: < 200 ns median.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use cueing::frames::{MotionInput, Vec3, G0};
@@ -40,6 +41,18 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // ROMA with the perceptual rotation washout (docs/design.md §5.4), as
+    // the aircraft profiles run it.
+    let mut p = CueingParams::default();
+    p.perceptual.enabled = true;
+    let mut cue = Cueing::new(p).unwrap();
+    let mut i = 0usize;
+    c.bench_function("step_roma_perceptual", |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(cue.step(black_box(&data[i]), &ws))
+        })
+    });
 }
 
 criterion_group!(benches, bench);

@@ -18,6 +18,7 @@ pub mod kinematics;
 pub mod limiter;
 pub mod params;
 pub mod perception;
+pub mod perceptual;
 pub mod pose_limiter;
 pub mod roma;
 pub mod stage;

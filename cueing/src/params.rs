@@ -216,6 +216,44 @@ impl Default for RomaAccelParams {
     }
 }
 
+/// The perceptual rotation washout of the ROMA chain (docs/design.md §5.4,
+/// [`crate::perceptual`]): a named option, off by default (the
+/// dissertation's high-passed rate channel). When `enabled`, `roma` and
+/// `roma-accel` decide the pitch and roll rate channel with a dead band, an
+/// excursion budget and a return whose rate is capped below the canal
+/// threshold, in place of `rotation.pitch_roll_hp_freq_rad_s`; `clwf` (the
+/// classical baseline) keeps its high-pass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptualParams {
+    /// Whether the ROMA chain uses it. Default false.
+    pub enabled: bool,
+    /// Dead band `d` on the pitch and roll Euler rates, rad/s (validated
+    /// ≥ 0). Default 0.5°/s.
+    pub dead_band_rad_s: f64,
+    /// Excursion budget `B`, rad (validated > 0): the outward rendering fades
+    /// to nothing at `|θ_att| = B`. Default 2°.
+    pub excursion_rad: f64,
+    /// Break frequency `ω_r` of the return to neutral, rad/s (validated > 0
+    /// and at most `1/period_s`, so the return never crosses home). Default 1.
+    pub return_freq_rad_s: f64,
+    /// Cap `v_r` on the return rate, rad/s (validated > 0). Default 1.5°/s,
+    /// below the canal thresholds (2.04°/s roll, 2.07°/s pitch).
+    pub return_rate_rad_s: f64,
+}
+
+impl Default for PerceptualParams {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            dead_band_rad_s: 0.5f64.to_radians(),
+            excursion_rad: 2f64.to_radians(),
+            return_freq_rad_s: 1.0,
+            return_rate_rad_s: 1.5f64.to_radians(),
+        }
+    }
+}
+
 /// Bounds the cueing imposes on the commanded cockpit angles beyond the
 /// workspace's position intervals.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -308,6 +346,8 @@ pub struct CueingParams {
     pub limits: LimitParams,
     /// Yaw and adaptive washout.
     pub washout: WashoutParams,
+    /// The perceptual rotation washout of the ROMA chain (off by default).
+    pub perceptual: PerceptualParams,
 }
 
 impl Default for CueingParams {
@@ -324,6 +364,7 @@ impl Default for CueingParams {
             roma_accel: RomaAccelParams::default(),
             limits: LimitParams::default(),
             washout: WashoutParams::default(),
+            perceptual: PerceptualParams::default(),
         }
     }
 }
@@ -466,6 +507,19 @@ impl CueingParams {
             self.washout.software_bound_fraction,
         )?;
         non_negative("washout.snap_epsilon_rad", self.washout.snap_epsilon_rad)?;
+        let pw = &self.perceptual;
+        non_negative("perceptual.dead_band_rad_s", pw.dead_band_rad_s)?;
+        positive("perceptual.excursion_rad", pw.excursion_rad)?;
+        positive("perceptual.return_freq_rad_s", pw.return_freq_rad_s)?;
+        if pw.return_freq_rad_s * t > 1.0 {
+            // The return is integrated per step: above 1/T it would cross home.
+            return Err(ParamError::Invalid {
+                field: "perceptual.return_freq_rad_s",
+                value: pw.return_freq_rad_s,
+                reason: "must be at most 1 / period_s",
+            });
+        }
+        positive("perceptual.return_rate_rad_s", pw.return_rate_rad_s)?;
         Ok(())
     }
 }

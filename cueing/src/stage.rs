@@ -10,9 +10,12 @@
 //! 4. Pitch: ROMA on the pitch interval at the new yaw that holds for every
 //!    roll the roll axis can reach this step (the intersection of
 //!    `pitch_interval(yaw_(k+1), r)` at both ends of roll's reach), then
-//!    AWF 3.58.
+//!    AWF 3.58. Near a pitch bound that reach also covers where roll would
+//!    come to rest braking at its bound, so the seat can stop at every
+//!    corner of the box the last stage checks (docs/design.md §9).
 //! 5. Roll: ROMA on `roll_interval(yaw_(k+1), pitch_(k+1))` (the **chosen**
-//!    pitch), then AWF 3.57. Roll is decided last, against the final pitch, so
+//!    pitch; near a pitch bound also at where that pitch would come to
+//!    rest), then AWF 3.57. Roll is decided last, against the final pitch, so
 //!    the commanded pose lies in the set the [`Workspace`] describes whenever
 //!    the constraints are feasible.
 //!
@@ -36,6 +39,19 @@ use serde::Serialize;
 /// roll the roll axis can reach; farther in, one step of roll motion
 /// (at most `ω·T + α·T²`, a few mrad) cannot move the bound past the pose.
 const PITCH_CORNER_MARGIN_RAD: f64 = 0.02;
+
+/// Where an axis at `next` (rad), moving by `next − now` (rad) per step,
+/// comes to rest when it brakes by `a` (rad per step²) every step: the
+/// braking sequence `Δ − a, Δ − 2a, …` covers at most `Δ²/(2a)` beyond `next`.
+#[inline]
+fn stop_point(now: f64, next: f64, a: f64) -> f64 {
+    let d = next - now;
+    if a > 0.0 {
+        next + d * d.abs() / (2.0 * a)
+    } else {
+        next
+    }
+}
 
 /// One axis's ROMA data for the step.
 ///
@@ -313,12 +329,27 @@ impl Cueing {
         let iv_here = ws.pitch_interval_at(&yaw_at, &here.roll);
         let (mut pitch, mut dp) =
             self.axis(1, cl.command[1], cl.onset[0], iv_here, pr_rate[0], roma);
-        if pitch - iv_here.lo < PITCH_CORNER_MARGIN_RAD
-            || iv_here.hi - pitch < PITCH_CORNER_MARGIN_RAD
-        {
+        let a_step = p.limits.pitch_roll_accel_rad_s2 * t * t;
+        // Near a bound, or braking toward one: where pitch would come to
+        // rest is what the last stage checks (docs/design.md §9).
+        let rest = stop_point(self.cur[1], pitch, a_step);
+        let near_corner = pitch.min(rest) - iv_here.lo < PITCH_CORNER_MARGIN_RAD
+            || iv_here.hi - pitch.max(rest) < PITCH_CORNER_MARGIN_RAD;
+        if near_corner {
             let coast = 2.0 * r - self.prev[2];
-            let reach = p.limits.pitch_roll_accel_rad_s2 * t * t;
-            let (lo, hi) = ((coast - reach).min(r), (coast + reach).max(r));
+            let reach = a_step;
+            // Where roll would come to rest, braking at its bound from
+            // either end of this step's reach: the last stage checks that
+            // the seat can stop at every corner of that box (docs/design.md
+            // §9), so pitch is planned against those rolls too.
+            let (s_lo, s_hi) = (
+                stop_point(r, coast - reach, a_step),
+                stop_point(r, coast + reach, a_step),
+            );
+            let (lo, hi) = (
+                (coast - reach).min(r).min(s_lo).min(s_hi),
+                (coast + reach).max(r).max(s_lo).max(s_hi),
+            );
             // An end that is the current roll shares its sine and cosine.
             let roll_at = |x: f64| {
                 if x.to_bits() == r.to_bits() {
@@ -335,7 +366,18 @@ impl Cueing {
             }
         }
         let pitch_at = Angle::new(pitch);
-        let roll_iv = ws.roll_interval_at(&yaw_at, &pitch_at);
+        let mut roll_iv = ws.roll_interval_at(&yaw_at, &pitch_at);
+        if near_corner {
+            // Roll against the pitch it plans with and against where that
+            // pitch would come to rest (see above).
+            let p_stop = stop_point(self.cur[1], pitch, a_step);
+            if p_stop.to_bits() != pitch.to_bits() {
+                let both = roll_iv.intersect(&ws.roll_interval_at(&yaw_at, &Angle::new(p_stop)));
+                if !both.is_empty() {
+                    roll_iv = both;
+                }
+            }
+        }
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
 
         self.prev_target = [sz.unconstrained, dp.unconstrained, dr.unconstrained];

@@ -8,7 +8,8 @@ use crate::filters::{FilterError, HighPass2, HighPass3, LowPass2};
 use crate::frames::{Angle, MotionInput, G0};
 #[cfg(test)]
 use crate::params::TILT_ONSET_THRESHOLD_MPS2;
-use crate::params::{CueingParams, ParamError};
+use crate::params::{Algorithm, CueingParams, ParamError};
+use crate::perceptual::PerceptualWashout;
 use crate::roma::braking_step;
 
 /// What the classical washout produces from one input sample.
@@ -26,7 +27,8 @@ pub struct ClwfOutput {
     /// [`TiltLimiter`]).
     pub tilt: [f64; 2],
     /// Body rates mapped to Euler rates at the current cockpit pose, then
-    /// high-passed, `[yaw, pitch, roll]`, rad/s.
+    /// high-passed, `[yaw, pitch, roll]`, rad/s (pitch and roll under the
+    /// perceptual washout: the rate it decided, [`crate::perceptual`]).
     pub euler_rate_hp: [f64; 3],
     /// The integrated rate channel `θ_att`, `[yaw, pitch, roll]`, rad.
     pub attitude: [f64; 3],
@@ -64,6 +66,9 @@ pub struct Clwf {
     sustained: [LowPass2; 2],
     tilt: [TiltLimiter; 2],
     rate_hp: [HighPass2; 3],
+    /// The ROMA chain's perceptual washout of pitch and roll
+    /// (docs/design.md §5.4), in place of their rate high-passes.
+    perceptual: Option<PerceptualWashout>,
     attitude: [f64; 3],
 }
 
@@ -103,6 +108,10 @@ impl Clwf {
             sustained: [lp; 2],
             tilt,
             rate_hp: [hp_y, hp_pr, hp_pr],
+            // An option of the ROMA chain; the classical CLWF keeps its
+            // high-passes (docs/design.md §5.4).
+            perceptual: (p.perceptual.enabled && p.algorithm != Algorithm::Clwf)
+                .then(|| PerceptualWashout::new(&p.perceptual)),
             attitude: [0.0; 3],
         })
     }
@@ -156,11 +165,18 @@ impl Clwf {
         let cb = cb.max(1e-3);
         let q = sg * w.y + cg * w.z;
         let euler = [q / cb, cg * w.y - sg * w.z, w.x + q * sb / cb];
-        let rates = [
-            self.rate_hp[0].step(euler[0]),
-            self.rate_hp[1].step(euler[1]),
-            self.rate_hp[2].step(euler[2]),
-        ];
+        let rates = match &self.perceptual {
+            None => [
+                self.rate_hp[0].step(euler[0]),
+                self.rate_hp[1].step(euler[1]),
+                self.rate_hp[2].step(euler[2]),
+            ],
+            Some(pw) => [
+                self.rate_hp[0].step(euler[0]),
+                pw.rate(euler[1], self.attitude[1]),
+                pw.rate(euler[2], self.attitude[2]),
+            ],
+        };
         for (a, r) in self.attitude.iter_mut().zip(rates) {
             *a += self.period * r;
         }
