@@ -220,6 +220,9 @@ pub fn tuned_params(algorithm: Algorithm) -> Option<&'static [TunedParam]> {
 
 /// Sets the parameters `tuned` of `p` from a GA vector (search units).
 ///
+/// With `perceptual.enabled` the pitch/roll rate high-pass is left as it
+/// is: ROMA does not use it then, and only the CLWF beside it would move.
+///
 /// The acceleration bound may only tighten: it is capped at the value `p`
 /// had (the cabinet's), so tuning never relaxes a limit.
 pub fn apply(p: &mut CueingParams, tuned: &[TunedParam], x: &[f64]) {
@@ -231,6 +234,10 @@ pub fn apply(p: &mut CueingParams, tuned: &[TunedParam], x: &[f64]) {
             "onset.washout_freq_rad_s" => p.onset.washout_freq_rad_s = v,
             "tilt.ks" => p.tilt.ks = v,
             "tilt.lp_freq_rad_s" => p.tilt.lp_freq_rad_s = v,
+            // Under the perceptual washout ROMA does not use this high-pass,
+            // only CLWF does: tuning it would only move the CLWF the cost
+            // compares against, so the start's value stays.
+            "rotation.pitch_roll_hp_freq_rad_s" if p.perceptual.enabled => {}
             "rotation.pitch_roll_hp_freq_rad_s" => p.rotation.pitch_roll_hp_freq_rad_s = v,
             "rotation.yaw_hp_freq_rad_s" => p.rotation.yaw_hp_freq_rad_s = v,
             "washout.yaw_indifference_rad_s" => p.washout.yaw_indifference_rad_s = v,
