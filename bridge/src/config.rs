@@ -696,7 +696,7 @@ impl ServoConfig {
 }
 
 /// The top-level tables of a cabinet file.
-pub const TABLES: [&str; 5] = ["platform", "limits", "axes", "cueing", "servo"];
+pub const TABLES: [&str; 6] = ["platform", "limits", "axes", "cueing", "servo", "ride"];
 
 /// The whole cabinet: mechanism, limits, motor units and cueing.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -775,6 +775,8 @@ impl CabinetConfig {
                 })?,
             None => Default::default(),
         };
+        // `[ride]` belongs to the cabinet runtime (`crate::ride::RideConfig`).
+        table.remove("ride");
         let cfg: Self = toml::Value::Table(table).try_into().map_err(parse)?;
         cfg.validate()?;
         servo.validate(&cfg)?;

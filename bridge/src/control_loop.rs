@@ -28,6 +28,7 @@ use crate::config::{AxesConfig, CabinetConfig, ConfigError};
 use crate::controller::Controller;
 use crate::fdm::VehicleSample;
 use crate::pipeline::motion_input;
+use crate::ride::{CrashKind, RideSignals};
 use crate::servo::link::{LinkHealth, ServoCommand, ServoLink, XmotionLink};
 use crate::servo::protocol::{faults, ControllerMode};
 use crate::servo::sim::{FaultPlan, SharedTime, SimConfig, SimController, VirtualPort};
@@ -281,6 +282,9 @@ pub struct Request {
     pub shutdown: bool,
     /// The operator's command, if any.
     pub operator: Option<OperatorCommand>,
+    /// Wash out to neutral, then park, for this reason (a crash, the end of
+    /// the session, a lost feed).
+    pub washout: Option<StopReason>,
 }
 
 /// The controller's newest report, in SI units.
@@ -425,6 +429,7 @@ fn refusal_text(r: Refusal) -> &'static str {
         Refusal::NotParked => "the seat is not parked",
         Refusal::StillMoving => "the seat is still moving",
         Refusal::NothingToClear => "there is no fault to clear",
+        Refusal::NotRunning => "the seat is not running (pause) or not paused (resume)",
     }
 }
 
@@ -445,6 +450,12 @@ impl<L: LoopLink> Seat<L> {
     /// The supervisor.
     pub fn supervisor(&self) -> &Supervisor {
         &self.supervisor
+    }
+
+    /// Sets how long a pause holds the seat before washing it to neutral, s
+    /// ([`Supervisor::set_pause_hold`]).
+    pub fn set_pause_hold(&mut self, hold_s: f64) {
+        self.supervisor.set_pause_hold(hold_s);
     }
 
     /// The link.
@@ -478,6 +489,7 @@ impl<L: LoopLink> Seat<L> {
         let mut input = SupervisorInput::new(target, feed_stamp_s, health);
         input.shutdown = request.shutdown;
         input.operator = request.operator;
+        input.washout = request.washout;
         let out = self.supervisor.tick(now_s, &input);
         self.note_output(&out);
         let cmd = ServoCommand::new(&self.axes, out.position, out.flags);
@@ -622,8 +634,8 @@ impl<L: LoopLink> Seat<L> {
                 neutral,
                 t,
                 Request {
-                    shutdown: false,
                     operator,
+                    ..Request::default()
                 },
                 None,
             );
@@ -652,6 +664,35 @@ pub enum RunEvent {
     },
     /// The periodic status (about every 0.25 s).
     Status(RunStatus),
+    /// Something happened to the ride (docs/design.md §10.6) at `t_s`.
+    Ride {
+        /// Time, s.
+        t_s: f64,
+        /// What.
+        note: RideNote,
+    },
+}
+
+/// What happened to the ride (the supervisor's state changes are
+/// [`RunEvent::State`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RideNote {
+    /// The flight reported a crash: washout, park, reset, re-engage.
+    Crash(CrashKind),
+    /// The flight was reset to its initial conditions.
+    FlightReset,
+    /// The operator paused: the seat holds, the flight is frozen.
+    Paused,
+    /// The operator resumed: a soft start from where the seat is.
+    Resumed,
+    /// The operator asked to park (the seat stays parked until released).
+    ParkAsked,
+    /// The feed says it is not live any more: washout and park.
+    FeedLost,
+    /// Re-engaging a parked seat after this stop (its reason).
+    Reengaging(Option<StopReason>),
+    /// The session's time is up: washout, park, end.
+    SessionEnd,
 }
 
 /// The live status line's numbers.
@@ -673,6 +714,9 @@ pub struct RunStatus {
     pub unacked: u32,
     /// The controller's fault word, 0 when healthy.
     pub faults: u16,
+    /// The seat's pose: the last command `[slider 1 m, slider 2 m,
+    /// turntable rad]`.
+    pub pose: [f64; 3],
 }
 
 /// Where the loop gets its vehicle data.
@@ -682,6 +726,43 @@ pub trait Feed {
     fn latest(&mut self, now_s: f64) -> Option<(f64, VehicleSample)>;
     /// Whether the feed has ended (no sample will come any more).
     fn ended(&self) -> bool;
+    /// Whether the source is delivering right now (a network source whose
+    /// sender went quiet says false); the loop also requires a fresh, finite
+    /// sample. While running, a feed that is not live washes out and parks;
+    /// a parked seat re-engages only on a live one (docs/design.md §10.6).
+    fn live(&self) -> bool {
+        true
+    }
+}
+
+/// The ride around the loop (docs/design.md §10.6): the stop flag, the
+/// ride's signals, the session and the re-engage delay.
+#[derive(Debug, Clone, Copy)]
+pub struct Ride<'a> {
+    /// The stop request (SIGINT, SIGTERM): park and end.
+    pub stop: &'a AtomicBool,
+    /// Pause, park and engage requests, crashes, resets, the flight's hold.
+    pub signals: &'a RideSignals,
+    /// End the session after this long since the start: washout, park,
+    /// end, s.
+    pub session_s: Option<f64>,
+    /// Re-engage a seat parked by a crash, a lost, stale or bad feed, or the
+    /// operator's (released) park, once it has been parked this long with a
+    /// live feed, s; `None`: never (the loop waits parked until stopped).
+    pub reengage_after_s: Option<f64>,
+}
+
+/// Whether a stop for `reason` re-engages by itself once its cause is gone.
+pub fn resumes(reason: StopReason) -> bool {
+    matches!(
+        reason,
+        StopReason::FeedNonFinite
+            | StopReason::FeedStale
+            | StopReason::FeedTimeBackwards
+            | StopReason::Crash
+            | StopReason::FeedLost
+            | StopReason::Operator
+    )
 }
 
 /// How the loop runs.
@@ -742,6 +823,12 @@ struct LoopState {
     gone_since: Option<f64>,
     missed: u64,
     failure: Option<EngageError>,
+    crashes_seen: u32,
+    resets_seen: u32,
+    parked_since: Option<f64>,
+    session_over: bool,
+    engage_pending: bool,
+    reengage_noted: bool,
 }
 
 /// 1 µs bins up to 50 ms (longer samples count as overflow, the maximum
@@ -753,7 +840,9 @@ pub fn latency_histogram() -> DurationHistogram {
 /// Runs the control loop until the seat is parked after a stop (the `stop`
 /// flag, the duration, the end of the feed), a fault has brought it to rest,
 /// the link is gone, or it never engaged. Deterministic on a
-/// [`SimulatedClock`] with a deterministic feed and link.
+/// [`SimulatedClock`] with a deterministic feed and link. A seat parked by
+/// a stale or bad feed waits parked (it does not re-engage by itself; see
+/// [`run_ride`]).
 pub fn run_loop<C: Clock, L: LoopLink, F: Feed>(
     clock: &mut C,
     controller: &mut Controller,
@@ -761,6 +850,32 @@ pub fn run_loop<C: Clock, L: LoopLink, F: Feed>(
     feed: &mut F,
     settings: &LoopSettings,
     stop: &AtomicBool,
+    events: impl FnMut(RunEvent),
+) -> LoopSummary {
+    let signals = RideSignals::default();
+    let ride = Ride {
+        stop,
+        signals: &signals,
+        session_s: None,
+        reengage_after_s: None,
+    };
+    run_ride(clock, controller, seat, feed, settings, &ride, events)
+}
+
+/// [`run_loop`] with the ride around it (docs/design.md §10.6): the
+/// operator's pause (hold, then neutral; resume re-engages softly) and park,
+/// crashes the flight reports (washout, park, re-engage once the reset
+/// flight is live), a feed that stalls and comes back (park, re-engage),
+/// and the session's end (washout, park, end). Every change is a
+/// [`RunEvent`]. Deterministic on a [`SimulatedClock`] with a deterministic
+/// feed, link and signals.
+pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
+    clock: &mut C,
+    controller: &mut Controller,
+    seat: &mut Seat<L>,
+    feed: &mut F,
+    settings: &LoopSettings,
+    ride: &Ride<'_>,
     mut events: impl FnMut(RunEvent),
 ) -> LoopSummary {
     let mut st = LoopState {
@@ -777,6 +892,12 @@ pub fn run_loop<C: Clock, L: LoopLink, F: Feed>(
         gone_since: None,
         missed: 0,
         failure: None,
+        crashes_seen: ride.signals.crashes().0,
+        resets_seen: ride.signals.resets(),
+        parked_since: None,
+        session_over: false,
+        engage_pending: false,
+        reengage_noted: false,
     };
     let origin = clock.now_s();
     let mut k: u64 = 0;
@@ -789,11 +910,21 @@ pub fn run_loop<C: Clock, L: LoopLink, F: Feed>(
         // The tick's time is taken after the feed: every sample taken was
         // stamped before it.
         let now_s = clock.now_s();
-        let shutdown = stop.load(Ordering::Relaxed)
+        let shutdown = ride.stop.load(Ordering::Relaxed)
             || settings.duration_s.is_some_and(|d| now_s - origin >= d)
             || feed.ended();
+        if !st.session_over && ride.session_s.is_some_and(|s| now_s - origin >= s) {
+            st.session_over = true;
+            events(RunEvent::Ride {
+                t_s: now_s,
+                note: RideNote::SessionEnd,
+            });
+        }
         let (target, stamp_s) = command_from_feed(controller, seat, &st, now_s);
-        let operator = start_request(seat, &mut st, shutdown, now_s - origin, settings);
+        let ending = shutdown || st.session_over;
+        let start = start_request(seat, &mut st, ending, now_s - origin, settings);
+        let (ride_op, washout) = ride_requests(&mut st, seat, feed, ride, now_s, &mut events);
+        let operator = start.or(ride_op);
         let fresh = st
             .latest
             .map(|l| l.0)
@@ -801,12 +932,26 @@ pub fn run_loop<C: Clock, L: LoopLink, F: Feed>(
         if fresh.is_some() {
             st.consumed_stamp = fresh;
         }
-        let request = Request { shutdown, operator };
+        let request = Request {
+            shutdown,
+            operator,
+            washout,
+        };
+        let before = st.state;
         let out = seat.tick(now_s, target, stamp_s, request, fresh);
         st.missed = out.missed_deadlines;
         report_events(&mut st, seat, &out, now_s, &mut events);
+        if out.state == SupervisorState::Running && before != SupervisorState::Running {
+            // Flying again: the frozen flight (pause, crash) goes on.
+            if !ride.signals.pause_wanted() {
+                ride.signals.hold_flight(false);
+            }
+        }
+        if out.state == SupervisorState::Engaging {
+            st.engage_pending = false;
+        }
         k += 1;
-        if let Some(end) = loop_end(&mut st, seat, &out, shutdown, now_s, settings.period_s) {
+        if let Some(end) = loop_end(&mut st, seat, &out, ending, now_s, settings.period_s) {
             break end;
         }
     };
@@ -894,6 +1039,91 @@ fn start_request<L: LoopLink>(
     }
 }
 
+/// What the ride asks this tick (see [`run_ride`]): an operator command
+/// (pause, resume, park, re-engage) and a washout, from the signals, the
+/// feed's liveness and the supervisor's state; reports what it does.
+fn ride_requests<L: LoopLink, F: Feed>(
+    st: &mut LoopState,
+    seat: &Seat<L>,
+    feed: &F,
+    ride: &Ride<'_>,
+    now_s: f64,
+    events: &mut impl FnMut(RunEvent),
+) -> (Option<OperatorCommand>, Option<StopReason>) {
+    use SupervisorState as S;
+    let sig = ride.signals;
+    let mut note = |note: RideNote| events(RunEvent::Ride { t_s: now_s, note });
+    let mut washout = None;
+    let (crashes, kind) = sig.crashes();
+    if crashes != st.crashes_seen {
+        st.crashes_seen = crashes;
+        washout = Some(StopReason::Crash);
+        note(RideNote::Crash(kind.unwrap_or(CrashKind::NonFinite)));
+    }
+    let resets = sig.resets();
+    if resets != st.resets_seen {
+        st.resets_seen = resets;
+        note(RideNote::FlightReset);
+    }
+    st.engage_pending |= sig.take_engage();
+    let state = seat.supervisor().state();
+    if state != S::Parked {
+        st.parked_since = None;
+        st.reengage_noted = false;
+    }
+    if st.session_over {
+        return (None, Some(StopReason::SessionEnd));
+    }
+    if !st.engaged {
+        return (None, washout);
+    }
+    let mut op = None;
+    match state {
+        S::Running | S::Engaging if washout.is_none() => {
+            if sig.park_wanted() {
+                op = Some(OperatorCommand::Park);
+                sig.hold_flight(true);
+                note(RideNote::ParkAsked);
+            } else if sig.pause_wanted() {
+                op = Some(OperatorCommand::Pause);
+                sig.hold_flight(true);
+                note(RideNote::Paused);
+            } else if state == S::Running && !feed.live() {
+                washout = Some(StopReason::FeedLost);
+                note(RideNote::FeedLost);
+            }
+        }
+        S::Paused | S::PausedNeutral => {
+            if sig.park_wanted() {
+                op = Some(OperatorCommand::Park);
+                note(RideNote::ParkAsked);
+            } else if !sig.pause_wanted() {
+                op = Some(OperatorCommand::Resume);
+                note(RideNote::Resumed);
+            }
+        }
+        S::Parked => {
+            let since = *st.parked_since.get_or_insert(now_s);
+            let reason = seat.stats().reason;
+            let wanted = st.engage_pending || reason.is_some_and(resumes);
+            let live = feed.live()
+                && st.latest.is_some_and(|(stamp, v)| {
+                    v.is_finite() && now_s - stamp <= seat.supervisor().config().feed_timeout_s
+                });
+            let due = ride.reengage_after_s.is_some_and(|d| now_s - since >= d);
+            if wanted && due && live && !sig.pause_wanted() && !sig.park_wanted() {
+                op = seat.start_step().ok().flatten();
+                if op == Some(OperatorCommand::Engage) && !st.reengage_noted {
+                    st.reengage_noted = true;
+                    note(RideNote::Reengaging(reason));
+                }
+            }
+        }
+        _ => {}
+    }
+    (op, washout)
+}
+
 /// State changes (at once) and the status (every 0.25 s) to the caller.
 fn report_events<L: LoopLink>(
     st: &mut LoopState,
@@ -923,6 +1153,9 @@ fn report_events<L: LoopLink>(
             link_errors: s.link_errors,
             unacked: s.unacked,
             faults: s.controller.map_or(0, |c| c.faults),
+            pose: s
+                .last_command
+                .unwrap_or_else(|| seat.supervisor().position()),
         }));
         st.interval_jitter = 0.0;
     }

@@ -426,6 +426,22 @@ impl Fdm {
         })
     }
 
+    /// Resets the flight to its initial conditions (JSBSim's
+    /// `ResetToInitialConditions`: the script's events re-armed and its time
+    /// back to its start) and returns the state there.
+    ///
+    /// # Errors
+    /// [`FdmError::NotLoaded`] before a load; [`FdmError::Jsbsim`] when the
+    /// initial conditions fail.
+    pub fn reset(&mut self) -> Result<VehicleSample> {
+        if self.sample_handles.is_none() {
+            return Err(FdmError::NotLoaded);
+        }
+        // SAFETY: valid, loaded instance.
+        check(unsafe { sys::jsb_fdm_reset(self.raw.as_ptr()) })?;
+        self.sample()
+    }
+
     /// Simulation time, s.
     pub fn sim_time(&self) -> f64 {
         // SAFETY: valid instance.

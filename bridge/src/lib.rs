@@ -26,3 +26,6 @@ pub mod timing;
 pub mod trace;
 pub mod tune;
 pub mod vehicle;
+pub mod ride;
+pub mod session_log;
+pub mod visual;

@@ -39,19 +39,24 @@
 
 use crate::config::{CabinetConfig, ConfigError};
 use crate::control_loop::{
-    latency_histogram, run_loop, wait_until, ControllerReport, EngageError, Feed, LinkNews,
-    LoopEnd, LoopLink, LoopSettings, MonotonicClock, Seat, ENGAGE_WINDOW_S,
+    latency_histogram, run_ride, wait_until, ControllerReport, EngageError, Feed, LinkNews,
+    LoopEnd, LoopLink, LoopSettings, MonotonicClock, Ride, Seat, ENGAGE_WINDOW_S,
 };
 use crate::controller::Controller;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
+use crate::ride::{crash_check, CrashProbe, RideConfig, RideSignals};
 use crate::rt;
 use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
 use crate::servo::protocol::ControllerMode;
 use crate::servo::supervisor::{StopReason, SupervisorState};
 use crate::servo::ServoConfig;
+use crate::session_log::{Position, SessionLog};
 use crate::timing::{summary as hist_summary, DurationHistogram};
+use crate::visual::{open_socket, run_sender, VisualProbe, VisualSlot, VISUAL_RATE_HZ};
 use crossbeam_channel::{bounded, Receiver, Sender, TryRecvError};
 use cueing::Algorithm;
+use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -70,6 +75,12 @@ pub enum RuntimeError {
     /// A worker thread panicked.
     #[error("the {0} thread stopped unexpectedly")]
     Thread(&'static str),
+    /// The visual's socket did not open.
+    #[error(transparent)]
+    Visual(crate::visual::VisualError),
+    /// The session log could not be written.
+    #[error("writing the session log {0}: {1}")]
+    SessionLog(PathBuf, std::io::Error),
 }
 
 /// What a run did.
@@ -154,6 +165,25 @@ pub struct RunOptions {
     /// Stop (and park) after this long, s; `None` runs until the script ends
     /// or a stop is requested.
     pub duration_s: Option<f64>,
+    /// The ride around the loop: crashes, pauses, the session, the visual,
+    /// the session log (docs/design.md §10.6).
+    pub ride: RideOptions,
+}
+
+/// The ride's side of a run (docs/design.md §10.6).
+#[derive(Debug, Clone, Default)]
+pub struct RideOptions {
+    /// Pause hold, re-engage delay and crash thresholds.
+    pub config: RideConfig,
+    /// Wash out, park and end after this long, s.
+    pub session_s: Option<f64>,
+    /// Where the visual goes (FlightGear's native FDM packet), if anywhere.
+    pub visual: Option<SocketAddr>,
+    /// Where the session's `vehicle.csv` goes, if anywhere.
+    pub session_log: Option<PathBuf>,
+    /// The operator's pause, park and engage; the flight's crashes and
+    /// resets; the flight's hold.
+    pub signals: Arc<RideSignals>,
 }
 
 /// What the servo thread returns: the link's totals, the feed-to-wire and
@@ -194,6 +224,18 @@ pub fn run(
     let priority = options.servo.rt_priority as i32;
     let start = Instant::now();
     let clock = MonotonicClock::new(start);
+    let ride_opts = &options.ride;
+    let signals = &*ride_opts.signals;
+    let visual = match ride_opts.visual {
+        Some(to) => Some((open_socket(to).map_err(RuntimeError::Visual)?, to)),
+        None => None,
+    };
+    let session_log = match &ride_opts.session_log {
+        Some(p) => Some(SessionLog::create(p).map_err(|e| RuntimeError::SessionLog(p.clone(), e))?),
+        None => None,
+    };
+    let slot = VisualSlot::default();
+    let visual_stop = AtomicBool::new(false);
     let mut seat = Seat::new(
         cab,
         &options.servo,
@@ -208,12 +250,23 @@ pub fn run(
             },
         },
     )?;
+    seat.set_pause_hold(ride_opts.config.pause_hold_s);
 
     std::thread::scope(|scope| -> Result<RunSummary, RuntimeError> {
         let dyn_stop = stop.clone();
         let done = feed_done.clone();
-        let dynamics =
-            scope.spawn(move || dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done));
+        let flight = FlightSide {
+            signals,
+            config: ride_opts.config,
+            visual: visual.is_some().then_some(&slot),
+            log: session_log,
+        };
+        let dynamics = scope
+            .spawn(move || dynamics_loop(&mut fdm, start, &sample_tx, &dyn_stop, &done, flight));
+        let sender = visual.as_ref().map(|(socket, to)| {
+            let (slot, visual_stop) = (&slot, &visual_stop);
+            scope.spawn(move || run_sender(socket, *to, slot, visual_stop, VISUAL_RATE_HZ))
+        });
         let servo = scope.spawn(move || {
             // One below the control thread: the ticks have the deadlines.
             let fifo =
@@ -231,13 +284,19 @@ pub fn run(
                 clock,
             };
             let mut clock = clock;
-            let summary = run_loop(
+            let ride = Ride {
+                stop: &stop,
+                signals,
+                session_s: ride_opts.session_s,
+                reengage_after_s: Some(ride_opts.config.reengage_after_s),
+            };
+            let summary = run_ride(
                 &mut clock,
                 &mut controller,
                 &mut seat,
                 &mut feed,
                 &settings,
-                &stop,
+                &ride,
                 |e| {
                     let _ = event_tx.try_send(e);
                 },
@@ -253,6 +312,10 @@ pub fn run(
         let dyn_result = dynamics
             .join()
             .map_err(|_| RuntimeError::Thread("dynamics"))?;
+        visual_stop.store(true, Ordering::Relaxed);
+        if let Some(h) = sender {
+            h.join().map_err(|_| RuntimeError::Thread("visual"))?;
+        }
         let servo_out = servo.join().map_err(|_| RuntimeError::Thread("servo"))?;
         if let Err(e) = slack {
             realtime.refused.push(e.to_string());
@@ -467,30 +530,88 @@ impl Feed for ChannelFeed<'_> {
     }
 }
 
+/// What the dynamics thread has besides JSBSim: the ride's signals and
+/// crash thresholds, the visual's slot, the session log.
+struct FlightSide<'a> {
+    signals: &'a RideSignals,
+    config: RideConfig,
+    visual: Option<&'a VisualSlot>,
+    log: Option<SessionLog>,
+}
+
 /// Steps JSBSim so that sim time follows the wall clock, pushing each
-/// sample stamped with its wall time.
+/// sample stamped with its wall time; checks each step for a crash (then
+/// reports it, resets the flight to its initial conditions and freezes it
+/// until the loop releases it); while the flight is frozen (a pause, a
+/// crash) re-sends the current sample with fresh stamps, and the pacing
+/// starts again from the release. Feeds the visual and the session log.
 fn dynamics_loop(
     fdm: &mut Fdm,
     start: Instant,
     out: &Sender<(Instant, VehicleSample)>,
     stop: &AtomicBool,
     done: &AtomicBool,
+    mut side: FlightSide<'_>,
 ) -> Result<(), FdmError> {
-    let t0 = fdm.sim_time();
     let dt = fdm.dt().max(1e-4);
+    let probe = side.visual.map(|_| VisualProbe::new(fdm));
     let result = (|| {
+        // Pacing: sim time `base_sim` was due at wall time `base_wall`.
+        let (mut base_wall, mut base_sim) = (0.0, fdm.sim_time());
+        // The session's flown time: `flown` before the current flight,
+        // which started at sim time `flight_start`.
+        let (mut flown, mut flight_start) = (0.0, fdm.sim_time());
+        let mut flight = 0u32;
+        let mut held = false;
+        let mut current = fdm.sample()?;
         while !stop.load(Ordering::Relaxed) {
             let wall = start.elapsed().as_secs_f64();
-            while fdm.sim_time() - t0 < wall {
-                match fdm.step()? {
-                    Some(s) => match out.try_send((Instant::now(), s)) {
-                        // A full channel means the control loop is behind:
-                        // it only wants the newest sample anyway.
-                        Ok(()) | Err(crossbeam_channel::TrySendError::Full(_)) => {}
-                        // The control loop has ended.
-                        Err(crossbeam_channel::TrySendError::Disconnected(_)) => return Ok(()),
-                    },
-                    None => return Ok(()),
+            if side.signals.flight_held() {
+                held = true;
+                if !send_sample(out, current) {
+                    return Ok(());
+                }
+                std::thread::sleep(Duration::from_secs_f64(dt));
+                continue;
+            }
+            if held {
+                held = false;
+                (base_wall, base_sim) = (wall, fdm.sim_time());
+            }
+            while fdm.sim_time() - base_sim < wall - base_wall {
+                let Some(s) = fdm.step()? else {
+                    return Ok(());
+                };
+                let t = fdm.sim_time();
+                if let Some(kind) =
+                    crash_check(&side.config, &CrashProbe::of(fdm, &s, t - flight_start))
+                {
+                    // Freeze first, so that the reset flight does not run
+                    // before the loop has parked and re-engaged the seat.
+                    side.signals.report_crash(kind);
+                    flown += t - flight_start;
+                    current = fdm.reset()?;
+                    flight += 1;
+                    flight_start = fdm.sim_time();
+                    side.signals.report_reset();
+                    if let (Some(slot), Some(p)) = (side.visual, &probe) {
+                        slot.put(p.packet(fdm));
+                    }
+                    break;
+                }
+                if let (Some(slot), Some(p)) = (side.visual, &probe) {
+                    slot.put(p.packet(fdm));
+                }
+                if let Some(log) = side.log.as_mut() {
+                    let pos = position(fdm);
+                    if let Err(e) = log.row(flown + (t - flight_start), &s, &pos, flight) {
+                        tracing::warn!("session log: {e}; not writing it any more");
+                        side.log = None;
+                    }
+                }
+                current = s;
+                if !send_sample(out, s) {
+                    return Ok(());
                 }
             }
             std::thread::sleep(Duration::from_secs_f64(dt * 0.5));
@@ -498,7 +619,32 @@ fn dynamics_loop(
         Ok(())
     })();
     done.store(true, Ordering::Relaxed);
+    if let Some(log) = side.log.take() {
+        if let Err(e) = log.finish() {
+            tracing::warn!("session log: {e}");
+        }
+    }
     result
+}
+
+/// Hands a sample to the control loop stamped now; false once the loop has
+/// ended. A full channel means the loop is behind: it only wants the newest
+/// sample anyway.
+fn send_sample(out: &Sender<(Instant, VehicleSample)>, s: VehicleSample) -> bool {
+    !matches!(
+        out.try_send((Instant::now(), s)),
+        Err(crossbeam_channel::TrySendError::Disconnected(_))
+    )
+}
+
+/// Where the aircraft is (for the session log).
+fn position(fdm: &Fdm) -> Position {
+    let g = |n: &str| fdm.get(n).unwrap_or(f64::NAN);
+    Position {
+        lat_rad: g("position/lat-geod-rad"),
+        lon_rad: g("position/long-gc-rad"),
+        h_sl_m: g("position/h-sl-ft") * crate::fdm::FT_TO_M,
+    }
 }
 
 /// A command for the servo thread, with the loop-clock times of its tick's

@@ -68,6 +68,8 @@ pub fn supervisor_state_name(s: SupervisorState) -> &'static str {
         SupervisorState::Washout => "washout",
         SupervisorState::Parking => "parking",
         SupervisorState::Fault => "fault",
+        SupervisorState::Paused => "paused",
+        SupervisorState::PausedNeutral => "paused-neutral",
     }
 }
 

@@ -227,6 +227,19 @@ int jsb_fdm_load_model(jsb_fdm* fdm, const char* model, const char* ic_path, dou
   });
 }
 
+int jsb_fdm_reset(jsb_fdm* fdm) {
+  enter();
+  if (fdm == nullptr) return fail("jsb_fdm_reset: null argument");
+  return guarded("resetting to the initial conditions", [&]() {
+    std::lock_guard<std::mutex> lock(g_load_mutex);
+    JSBSim::FGFDMExec& exec = *fdm->exec;
+    exec.ResetToInitialConditions(JSBSim::FGFDMExec::DONT_EXECUTE_RUN_IC);
+    silence_outputs(fdm);
+    if (!exec.RunIC()) return fail("resetting: the initial conditions failed");
+    return JSB_OK;
+  });
+}
+
 int jsb_fdm_run(jsb_fdm* fdm, int* running) {
   enter();
   if (fdm == nullptr || running == nullptr) return fail("jsb_fdm_run: null argument");

@@ -88,6 +88,14 @@ int jsb_fdm_load_model(jsb_fdm *fdm, const char *model, const char *ic_path,
                        double dt);
 
 /**
+ * Resets the loaded flight to its initial conditions (JSBSim's
+ * ResetToInitialConditions): every model re-initialised, the script's events
+ * re-armed and its time back to its start (or 0 without a script), outputs
+ * kept as they were, then the initial conditions run.
+ */
+int jsb_fdm_reset(jsb_fdm *fdm);
+
+/**
  * Advances one step. *running is set to 1 while the simulation (or its
  * script) goes on, 0 once the script has reached its end time.
  */

@@ -416,6 +416,7 @@ fn one_run(
         servo,
         algorithm: Algorithm::Roma,
         duration_s: Some(args.duration),
+        ride: Default::default(),
     };
     let s = run(
         fdm,

@@ -4,12 +4,15 @@ use super::common::{profile_dir, with_profile};
 use anyhow::Context;
 use bridge::config::CabinetConfig;
 use bridge::control_loop::fault_names;
+use bridge::control_loop::RideNote;
 use bridge::fdm::{default_root, Fdm, FdmOptions};
 use bridge::flight::{load, FlyOptions};
-use bridge::runtime::{run, RunEvent, RunOptions, RunSummary};
+use bridge::ride::RideConfig;
+use bridge::runtime::{run, RideOptions, RunEvent, RunOptions, RunSummary};
 use bridge::servo::link::open_link;
 use bridge::servo::supervisor::SupervisorState;
 use bridge::servo::{ServoConfig, ServoFormat};
+use bridge::visual::parse_visual;
 use clap::{Args, ValueEnum};
 use cueing::Algorithm;
 use std::fs::File;
@@ -60,9 +63,30 @@ pub struct RunArgs {
     #[arg(long)]
     pub aircraft_dir: Option<PathBuf>,
 
-    /// Directory for the session log (run.log); created if missing.
+    /// Directory for the session log (run.log, session/vehicle.csv);
+    /// created if missing.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+
+    /// Session length: after this many seconds the seat washes out and
+    /// parks, and the run ends.
+    #[arg(long)]
+    pub session: Option<f64>,
+
+    /// The visual: `fgfs` or `fgfs:HOST:PORT` (FlightGear's native FDM
+    /// packet at 60 Hz of wall time; default 127.0.0.1:5500).
+    #[arg(long)]
+    pub visual: Option<String>,
+
+    /// How long a pause holds the seat before washing it to neutral, s
+    /// (overrides ride.pause_hold_s).
+    #[arg(long)]
+    pub pause_hold: Option<f64>,
+
+    /// After a crash, a lost feed or a park, how long the seat stays parked
+    /// before it re-engages, s (overrides ride.reengage_after_s).
+    #[arg(long)]
+    pub reengage_after: Option<f64>,
 }
 
 /// The wire format on the command line.
@@ -139,6 +163,7 @@ impl SessionLog {
 pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
     // Everything is checked before anything opens or moves.
     let (base, servo) = servo_config(&args)?;
+    let ride = ride_options(&args)?;
     let (fdm, aircraft) = load_flight(&args)?;
     let dir = profile_dir(args.aircraft_dir.as_deref(), args.script.as_deref());
     let (cabinet, _) = with_profile(&base, &dir, &aircraft)?;
@@ -146,8 +171,14 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         .with_context(|| format!("opening servo port {} (the seat stays parked)", servo.port))?;
     let mut log = SessionLog::create(&args.out)?;
     log.line(&format!(
-        "bridge run: aircraft {aircraft}, port {} ({:?}), cueing {:?}",
-        servo.port, servo.format, args.cueing
+        "bridge run: aircraft {aircraft}, port {} ({:?}), cueing {:?}, session {}, visual {}",
+        servo.port,
+        servo.format,
+        args.cueing,
+        args.session
+            .map_or("unlimited".into(), |s| format!("{s} s")),
+        ride.visual
+            .map_or("none".into(), |a| format!("fgfs at {a}")),
     ));
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -158,6 +189,7 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
         servo,
         algorithm: args.cueing.into(),
         duration_s: args.duration,
+        ride,
     };
     let tty = std::io::stderr().is_terminal();
     let summary = run(fdm, &options, link, stop, |e| on_event(e, tty, &mut log))?;
@@ -201,6 +233,37 @@ fn servo_config(args: &RunArgs) -> anyhow::Result<(CabinetConfig, ServoConfig)> 
     Ok((base, servo))
 }
 
+/// The ride's options: the `[ride]` table with the command line's
+/// overrides, validated; the session, the visual, the session log.
+fn ride_options(args: &RunArgs) -> anyhow::Result<RideOptions> {
+    let mut config = match &args.config {
+        Some(p) => RideConfig::from_file(p).context("refusing the ride configuration")?,
+        None => RideConfig::default(),
+    };
+    if let Some(h) = args.pause_hold {
+        config.pause_hold_s = h;
+    }
+    if let Some(r) = args.reengage_after {
+        config.reengage_after_s = r;
+    }
+    config
+        .validate()
+        .context("refusing the ride configuration (--pause-hold, --reengage-after)")?;
+    if let Some(d) = args.session {
+        if !(d.is_finite() && d > 0.0) {
+            anyhow::bail!("--session must be a positive number of seconds, got {d}");
+        }
+    }
+    let visual = args.visual.as_deref().map(parse_visual).transpose()?;
+    Ok(RideOptions {
+        config,
+        session_s: args.session,
+        visual,
+        session_log: Some(args.out.join("session").join("vehicle.csv")),
+        signals: Default::default(),
+    })
+}
+
 /// The script, or the aircraft from initial conditions: the FDM and the
 /// aircraft's name.
 fn load_flight(args: &RunArgs) -> anyhow::Result<(Fdm, String)> {
@@ -233,11 +296,21 @@ fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
                 eprintln!("{t_s:9.3} s  {state:?}{why}");
             }
         }
+        RunEvent::Ride { t_s, note } => {
+            let text = ride_note(note);
+            log.line(&format!("{t_s:9.3} s  ride {text}"));
+            if !tty {
+                eprintln!("{t_s:9.3} s  {text}");
+            }
+        }
         RunEvent::Status(s) if tty => eprint!(
-            "\r{:8.1} s  sim {:7.1} s  {:<9} jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
+            "\r{:8.1} s  sim {:7.1} s  {:<13} seat {:5.1}/{:5.1} mm {:6.1}°  jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
             s.t_s,
             s.sim_t_s,
             format!("{:?}", s.state),
+            s.pose[0] * 1e3,
+            s.pose[1] * 1e3,
+            s.pose[2].to_degrees(),
             s.jitter_max_s * 1e6,
             s.missed_deadlines,
             s.link_errors,
@@ -245,6 +318,23 @@ fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
             s.faults
         ),
         RunEvent::Status(_) => {}
+    }
+}
+
+/// A ride event in words (for run.log and the terminal).
+fn ride_note(note: RideNote) -> String {
+    match note {
+        RideNote::Crash(kind) => format!("crash ({kind:?}): washout, park, reset"),
+        RideNote::FlightReset => "flight reset to its initial conditions".into(),
+        RideNote::Paused => "paused: holding the seat, the flight frozen".into(),
+        RideNote::Resumed => "resumed: soft start from where the seat is".into(),
+        RideNote::ParkAsked => "park asked: parking until released".into(),
+        RideNote::FeedLost => "feed lost: washout and park until it is back".into(),
+        RideNote::Reengaging(why) => format!(
+            "re-engaging after {}",
+            why.map_or("a stop".into(), |r| format!("{r:?}"))
+        ),
+        RideNote::SessionEnd => "session over: washout and park".into(),
     }
 }
 

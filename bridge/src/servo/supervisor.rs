@@ -12,7 +12,15 @@
 //!  any moving state ── link errors, missing acks, controller fault bits,
 //!                      clock backwards ──▶ Fault (latched: parks, then waits
 //!                      for the operator's ClearFault while parked) ──▶ Parked
+//!
+//!  Running/Engaging ── Pause ──▶ Paused (brake, hold the pose) ── pause_hold_s ──▶
+//!      PausedNeutral (slowly to neutral, rests there); Resume from either ──▶ Engaging
+//!  Running/Engaging/paused ── washout request (crash, session end) ──▶ Washout ──▶ Parking
 //! ```
+//!
+//! The pause, the resume and the washout request are how the ride above the
+//! loop (crashes, the session, a feed that stalls and comes back;
+//! docs/design.md §10.6) asks for motion; the supervisor still decides it.
 //!
 //! Every tick's command goes through one [`AxisLimiter`] per axis with the
 //! cabinet's soft stroke, speed and acceleration limits (the last stage,
@@ -61,6 +69,11 @@ pub enum SupervisorState {
     Parking,
     /// A latched fault: parking, then waiting for the operator.
     Fault,
+    /// Paused: the seat braked to rest and holds where it stopped (drives on).
+    Paused,
+    /// Paused for longer than the hold time: slowly to neutral, then resting
+    /// there (drives on) until resumed or parked.
+    PausedNeutral,
 }
 
 /// Why the supervisor left Running (or refused to start).
@@ -86,6 +99,13 @@ pub enum StopReason {
     Operator,
     /// SIGINT, SIGTERM or exit.
     Shutdown,
+    /// The flight crashed (docs/design.md §10.6): washout, park, reset.
+    Crash,
+    /// The session's time is up (`--session`): washout and park.
+    SessionEnd,
+    /// The feed stopped delivering (its source went quiet): washout and park
+    /// until it is live again.
+    FeedLost,
 }
 
 /// An operator's command.
@@ -97,6 +117,11 @@ pub enum OperatorCommand {
     Park,
     /// Clear a latched fault (only once parked at rest).
     ClearFault,
+    /// Pause: brake and hold the pose, then to neutral after the hold time
+    /// (only from Running or Engaging).
+    Pause,
+    /// Resume from a pause: a soft start from where the seat is (Engaging).
+    Resume,
 }
 
 /// Why an operator command was refused.
@@ -112,6 +137,8 @@ pub enum Refusal {
     StillMoving,
     /// ClearFault with no fault to clear.
     NothingToClear,
+    /// Pause while not Running or Engaging, or Resume while not paused.
+    NotRunning,
 }
 
 /// What the supervisor is given each tick.
@@ -132,6 +159,9 @@ pub struct SupervisorInput {
     pub operator: Option<OperatorCommand>,
     /// SIGINT, SIGTERM or exit requested: park.
     pub shutdown: bool,
+    /// Wash out to neutral, then park, for this reason (a crash, the end of
+    /// the session, a lost feed); ignored unless Running, Engaging or paused.
+    pub washout: Option<StopReason>,
 }
 
 impl SupervisorInput {
@@ -144,6 +174,7 @@ impl SupervisorInput {
             deadline_missed: false,
             operator: None,
             shutdown: false,
+            washout: None,
         }
     }
 }
@@ -201,7 +232,13 @@ pub struct SupervisorConfig {
     pub deadline_slack: f64,
     /// Consecutive missed deadlines that soft-stop, ticks.
     pub max_missed_deadlines: u32,
+    /// How long a pause holds the seat where it stopped before washing it to
+    /// neutral, s ([`PAUSE_HOLD_S`] unless set).
+    pub pause_hold_s: f64,
 }
+
+/// The default time a pause holds the seat before washing it to neutral, s.
+pub const PAUSE_HOLD_S: f64 = 5.0;
 
 impl SupervisorConfig {
     /// The settings of a cabinet and its `[servo]` section (both validated).
@@ -225,6 +262,7 @@ impl SupervisorConfig {
             max_unacked: servo.max_unacked,
             deadline_slack: servo.deadline_slack,
             max_missed_deadlines: servo.max_missed_deadlines,
+            pause_hold_s: PAUSE_HOLD_S,
         })
     }
 
@@ -257,6 +295,7 @@ pub struct Supervisor {
     clear_pending: bool,
     measured: Option<[f64; 3]>,
     ever_answered: bool,
+    paused_at: f64,
 }
 
 fn limiters(
@@ -296,12 +335,19 @@ impl Supervisor {
             clear_pending: false,
             measured: None,
             ever_answered: false,
+            paused_at: 0.0,
         })
     }
 
     /// The settings in force.
     pub fn config(&self) -> &SupervisorConfig {
         &self.cfg
+    }
+
+    /// Sets how long a pause holds the seat before washing it to neutral
+    /// (negative or NaN counts as 0), s.
+    pub fn set_pause_hold(&mut self, hold_s: f64) {
+        self.cfg.pause_hold_s = if hold_s > 0.0 { hold_s } else { 0.0 };
     }
 
     /// The current state.
@@ -415,7 +461,8 @@ impl Supervisor {
         self.monitor_moving(&input.link);
         self.check_feed(input);
         self.soft_stops(input);
-        let refused = self.operator(input);
+        let refused = self.operator(now_s, input);
+        self.pause_timer(now_s);
         let prev = self.position();
         self.motion(&input.target);
         let position = self.position();
@@ -475,7 +522,7 @@ impl Supervisor {
         use SupervisorState as S;
         if matches!(
             self.state,
-            S::Engaging | S::Running | S::Washout | S::Parking
+            S::Engaging | S::Running | S::Washout | S::Parking | S::Paused | S::PausedNeutral
         ) {
             if self.controller_faults != 0 {
                 self.fault(StopReason::ControllerFault(self.controller_faults));
@@ -528,17 +575,46 @@ impl Supervisor {
         } else {
             None
         };
+        let paused = matches!(self.state, S::Paused | S::PausedNeutral);
         if let Some(r) = soft_stop {
-            if matches!(self.state, S::Engaging | S::Running | S::Washout) {
+            if matches!(self.state, S::Engaging | S::Running | S::Washout) || paused {
                 self.begin_slow(S::Parking, self.cfg.park, Some(r));
+            }
+        } else if let Some(r) = input.washout {
+            if matches!(self.state, S::Engaging | S::Running) || paused {
+                self.begin_slow(S::Washout, self.cfg.neutral, Some(r));
             }
         }
     }
 
-    /// The operator's Engage or ClearFault; returns the refusal, if any.
-    fn operator(&mut self, input: &SupervisorInput) -> Option<Refusal> {
+    /// A pause that has held the seat for `pause_hold_s` washes it to neutral.
+    fn pause_timer(&mut self, now_s: f64) {
+        if self.state == SupervisorState::Paused && now_s - self.paused_at >= self.cfg.pause_hold_s
+        {
+            self.begin_slow(SupervisorState::PausedNeutral, self.cfg.neutral, None);
+        }
+    }
+
+    /// The operator's Engage, ClearFault, Pause or Resume; returns the
+    /// refusal, if any.
+    fn operator(&mut self, now_s: f64, input: &SupervisorInput) -> Option<Refusal> {
         use SupervisorState as S;
         match input.operator {
+            Some(OperatorCommand::Pause) => match self.state {
+                S::Running | S::Engaging => {
+                    self.state = S::Paused;
+                    self.paused_at = now_s;
+                    None
+                }
+                _ => Some(Refusal::NotRunning),
+            },
+            Some(OperatorCommand::Resume) => match self.state {
+                S::Paused | S::PausedNeutral => {
+                    self.begin_slow(S::Engaging, self.cfg.neutral, None);
+                    None
+                }
+                _ => Some(Refusal::NotRunning),
+            },
             Some(OperatorCommand::Engage) => {
                 if self.state == S::Fault || self.controller_faults != 0 {
                     Some(Refusal::Faulted)
@@ -589,14 +665,20 @@ impl Supervisor {
                     self.main[i].step(target[i]);
                 }
             }
-            S::Engaging | S::Washout | S::Parking | S::Fault if self.braking => {
+            // Hold: brake to rest at the full deceleration limit, then stay.
+            S::Paused => {
+                for l in &mut self.main {
+                    l.step(f64::NAN);
+                }
+            }
+            S::Engaging | S::Washout | S::Parking | S::Fault | S::PausedNeutral if self.braking => {
                 // First stop (at the full deceleration limit), then move slowly.
                 for l in &mut self.main {
                     l.step(f64::NAN);
                 }
                 self.start_slow_move();
             }
-            S::Engaging | S::Washout | S::Parking | S::Fault => {
+            S::Engaging | S::Washout | S::Parking | S::Fault | S::PausedNeutral => {
                 for i in 0..3 {
                     let p = self.slow[i].step(self.goal[i]);
                     self.main[i].step(p);
@@ -630,7 +712,9 @@ impl Supervisor {
     ) -> SupervisorOutput {
         use SupervisorState as S;
         let flags = match self.state {
-            S::Engaging | S::Running | S::Washout | S::Parking => flags::ENABLE,
+            S::Engaging | S::Running | S::Washout | S::Parking | S::Paused | S::PausedNeutral => {
+                flags::ENABLE
+            }
             S::Fault => flags::PARK,
             S::Parked if self.clear_pending => flags::CLEAR_FAULT,
             S::Parked => 0,

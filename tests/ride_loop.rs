@@ -1,0 +1,525 @@
+//! The ride around the control loop (docs/design.md §10.6) in simulated
+//! time, against the virtual controller in-process: the operator's pause
+//! (hold, then neutral; resume re-engages without a jump), a feed that
+//! stalls and comes back (park, re-engage), a feed that says it is not live,
+//! a crash the flight reports (washout, park, re-engage, the flight held
+//! until then), and the session's end (washout, park, end). Every run is
+//! checked on the wire: every command the controller decoded is inside the
+//! soft stroke and within the speed and acceleration limits.
+
+use bridge::config::CabinetConfig;
+use bridge::control_loop::{
+    run_loop, run_ride, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, Ride, RideNote,
+    RunEvent, Seat, SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
+};
+use bridge::controller::Controller;
+use bridge::fdm::VehicleSample;
+use bridge::ride::{CrashKind, RideSignals};
+use bridge::servo::link::XmotionLink;
+use bridge::servo::protocol::{flags, CommandFrame};
+use bridge::servo::sim::{FaultPlan, SharedTime, SimConfig, SimController, VirtualPort};
+use bridge::servo::supervisor::{StopReason, SupervisorConfig, SupervisorState as S};
+use bridge::servo::ServoConfig;
+use cueing::Algorithm;
+use std::cell::Cell;
+use std::sync::atomic::AtomicBool;
+
+fn cabinet() -> CabinetConfig {
+    CabinetConfig::default()
+}
+
+/// A gentle sway at every tick, with a stall window and a not-live window
+/// (times on the loop's clock, s).
+#[derive(Default)]
+struct SwayFeed {
+    stall: Option<(f64, f64)>,
+    not_live: Option<(f64, f64)>,
+    now: Cell<f64>,
+}
+
+impl Feed for SwayFeed {
+    fn latest(&mut self, now_s: f64) -> Option<(f64, VehicleSample)> {
+        self.now.set(now_s);
+        if self.stall.is_some_and(|(a, b)| now_s >= a && now_s < b) {
+            return None;
+        }
+        let t = now_s;
+        Some((
+            now_s,
+            VehicleSample {
+                t_s: t,
+                specific_force_body: [0.8 * (t * 1.3).sin(), 1.2 * (t * 0.7).sin(), -9.81],
+                body_rates: [0.15 * (t * 0.9).sin(), 0.08 * (t * 1.1).cos(), 0.05],
+                ..VehicleSample::default()
+            },
+        ))
+    }
+
+    fn ended(&self) -> bool {
+        false
+    }
+
+    fn live(&self) -> bool {
+        let now = self.now.get();
+        !self.not_live.is_some_and(|(a, b)| now >= a && now < b)
+    }
+}
+
+fn new_seat(time: SharedTime) -> Seat<VirtualLink> {
+    let model =
+        SimController::new(SimConfig::from_cabinet(&cabinet(), &ServoConfig::default())).unwrap();
+    let mut port = VirtualPort::new(model, FaultPlan::default(), time);
+    port.record_frames(true);
+    let link = DirectLink::new(XmotionLink::new(port), cabinet().axes);
+    Seat::new(&cabinet(), &ServoConfig::default(), link).unwrap()
+}
+
+fn settings() -> LoopSettings {
+    LoopSettings {
+        period_s: cabinet().cueing.period_s,
+        duration_s: None,
+        engage_window_s: ENGAGE_WINDOW_S,
+    }
+}
+
+struct Flown {
+    summary: LoopSummary,
+    events: Vec<RunEvent>,
+    frames: Vec<(f64, CommandFrame)>,
+    /// Whether the flight was held at each status event: (t, held).
+    held: Vec<(f64, bool)>,
+}
+
+/// Flies `feed` with the ride (`session_s`, re-engage after 2 s, a 3 s pause
+/// hold); `director` sees every event with the signals and may act.
+fn fly(
+    mut feed: SwayFeed,
+    session_s: f64,
+    mut director: impl FnMut(&RunEvent, &RideSignals),
+) -> Flown {
+    let mut clock = SimulatedClock::starting_at(0.0);
+    let mut seat = new_seat(clock.shared());
+    seat.set_pause_hold(3.0);
+    let mut controller = Controller::new(&cabinet(), Algorithm::Roma).unwrap();
+    let signals = RideSignals::default();
+    let stop = AtomicBool::new(false);
+    let ride = Ride {
+        stop: &stop,
+        signals: &signals,
+        session_s: Some(session_s),
+        reengage_after_s: Some(2.0),
+    };
+    let mut events = Vec::new();
+    let mut held = Vec::new();
+    let summary = run_ride(
+        &mut clock,
+        &mut controller,
+        &mut seat,
+        &mut feed,
+        &settings(),
+        &ride,
+        |e| {
+            director(&e, &signals);
+            if let RunEvent::Status(s) = e {
+                held.push((s.t_s, signals.flight_held()));
+            }
+            events.push(e);
+        },
+    );
+    let frames = seat.link().inner().port().received().to_vec();
+    check_wire(&frames);
+    Flown {
+        summary,
+        events,
+        frames,
+        held,
+    }
+}
+
+fn states(events: &[RunEvent]) -> Vec<(S, Option<StopReason>)> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            RunEvent::State { state, reason, .. } => Some((*state, *reason)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The time of the first state change to `state` after `after`.
+fn when(events: &[RunEvent], state: S, after: f64) -> f64 {
+    events
+        .iter()
+        .find_map(|e| match e {
+            RunEvent::State { t_s, state: s, .. } if *s == state && *t_s > after => Some(*t_s),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no {state:?} after {after} s in {:?}", states(events)))
+}
+
+fn notes(events: &[RunEvent]) -> Vec<RideNote> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            RunEvent::Ride { note, .. } => Some(*note),
+            _ => None,
+        })
+        .collect()
+}
+
+fn counts() -> [f64; 3] {
+    let axes = cabinet().axes;
+    let one = axes.to_si([1, 1, 1]);
+    let zero = axes.to_si([0, 0, 0]);
+    [0, 1, 2].map(|i| (one[i] - zero[i]).abs())
+}
+
+/// Every command as the controller decoded it: inside the soft stroke, and
+/// while the drives are on within the speed and acceleration limits, to a
+/// motor count.
+fn check_wire(frames: &[(f64, CommandFrame)]) {
+    let cab = cabinet();
+    let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
+    let t = cfg.period_s;
+    let count = counts();
+    assert!(!frames.is_empty());
+    let mut prev: Option<([f64; 3], [f64; 3], u16)> = None;
+    for (_, f) in frames {
+        let p = cab.axes.to_si(f.targets);
+        let mut v = [0.0; 3];
+        for i in 0..3 {
+            let l = cfg.limits[i];
+            assert!(
+                p[i] >= l.min - count[i] && p[i] <= l.max + count[i],
+                "{p:?}"
+            );
+            if let Some((q, qv, qflags)) = prev {
+                v[i] = (p[i] - q[i]) / t;
+                if (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0 {
+                    assert!(v[i].abs() <= l.v_max + 2.0 * count[i] / t, "speed {v:?}");
+                    assert!(
+                        (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
+                        "acceleration on axis {i}"
+                    );
+                }
+            }
+        }
+        prev = Some((p, v, f.flags));
+    }
+}
+
+/// The commanded poses (SI) of the frames received in `[a, b)`.
+fn poses(frames: &[(f64, CommandFrame)], a: f64, b: f64) -> Vec<[f64; 3]> {
+    let axes = cabinet().axes;
+    frames
+        .iter()
+        .filter(|(t, _)| *t >= a && *t < b)
+        .map(|(_, f)| axes.to_si(f.targets))
+        .collect()
+}
+
+#[test]
+fn a_pause_holds_then_washes_to_neutral_and_resume_reengages_without_a_jump() {
+    let paused_at = Cell::new(None::<f64>);
+    let resumed_at = Cell::new(None::<f64>);
+    let flown = fly(SwayFeed::default(), 40.0, |e, sig| match e {
+        // Pause 4 s after running, resume 5 s after the seat reached neutral.
+        RunEvent::Status(s) if s.state == S::Running && paused_at.get().is_none() => {
+            if s.t_s > 8.0 {
+                sig.set_pause(true);
+                paused_at.set(Some(s.t_s));
+            }
+        }
+        RunEvent::Status(s) if s.state == S::PausedNeutral && resumed_at.get().is_none() => {
+            let neutral_since = paused_at.get().unwrap() + 3.0;
+            if s.t_s > neutral_since + 8.0 {
+                sig.set_pause(false);
+                resumed_at.set(Some(s.t_s));
+            }
+        }
+        _ => {}
+    });
+    let ev = &flown.events;
+    let st: Vec<S> = states(ev).into_iter().map(|x| x.0).collect();
+    assert_eq!(
+        st,
+        vec![
+            S::Engaging,
+            S::Running,
+            S::Paused,
+            S::PausedNeutral,
+            S::Engaging,
+            S::Running,
+            S::Washout,
+            S::Parking,
+            S::Parked
+        ]
+    );
+    assert_eq!(flown.summary.end, LoopEnd::Parked);
+    assert_eq!(flown.summary.seat.reason, Some(StopReason::SessionEnd));
+    let n = notes(ev);
+    assert!(
+        n.contains(&RideNote::Paused)
+            && n.contains(&RideNote::Resumed)
+            && n.contains(&RideNote::SessionEnd),
+        "{n:?}"
+    );
+
+    let t_pause = when(ev, S::Paused, 0.0);
+    let t_neutral = when(ev, S::PausedNeutral, t_pause);
+    let t_resume = when(ev, S::Engaging, t_neutral);
+    let t_run = when(ev, S::Running, t_resume);
+    // The hold time is the configured 3 s (to a tick).
+    assert!(
+        (t_neutral - t_pause - 3.0).abs() < 0.01,
+        "{t_pause} {t_neutral}"
+    );
+    // Held: once braked (well within 0.5 s), the seat does not move.
+    let held = poses(&flown.frames, t_pause + 0.5, t_neutral);
+    assert!(held.len() > 100);
+    let c = counts();
+    for p in &held {
+        for i in 0..3 {
+            assert!(
+                (p[i] - held[0][i]).abs() <= c[i],
+                "moved while held: {p:?} vs {:?}",
+                held[0]
+            );
+        }
+    }
+    // Then at neutral, resting there until resumed.
+    let cfg = SupervisorConfig::new(&cabinet(), &ServoConfig::default()).unwrap();
+    let resting = poses(&flown.frames, t_resume - 1.0, t_resume);
+    for p in &resting {
+        for i in 0..3 {
+            assert!(
+                (p[i] - cfg.neutral[i]).abs() <= c[i],
+                "{p:?} not at neutral"
+            );
+        }
+    }
+    // No jump on resume: the soft start moves at the slow speed, and the
+    // first running ticks stay within the limits (checked on the wire).
+    let slow = cfg.slow_limits();
+    let re = poses(&flown.frames, t_resume, t_run);
+    for w in re.windows(2) {
+        for i in 0..3 {
+            assert!(
+                (w[1][i] - w[0][i]).abs() <= slow[i].v_max * cfg.period_s + 2.0 * c[i],
+                "step {} on axis {i} during the soft start",
+                (w[1][i] - w[0][i]).abs()
+            );
+        }
+    }
+    assert!(flown.summary.seat.max_speed_fraction <= 1.0 + 1e-9);
+    // The flight was frozen while paused and released once running again.
+    assert!(flown
+        .held
+        .iter()
+        .any(|(t, h)| *h && *t > t_pause && *t < t_resume));
+    assert!(flown
+        .held
+        .iter()
+        .all(|(t, h)| !*h || (*t >= t_pause && *t <= t_run + 0.3)));
+}
+
+#[test]
+fn a_stalled_feed_parks_and_the_seat_reengages_when_it_returns() {
+    let feed = || SwayFeed {
+        stall: Some((12.0, 20.0)),
+        ..SwayFeed::default()
+    };
+    let flown = fly(feed(), 45.0, |_, _| {});
+    let ev = &flown.events;
+    let st = states(ev);
+    let stale = st
+        .iter()
+        .position(|x| *x == (S::Washout, Some(StopReason::FeedStale)))
+        .unwrap_or_else(|| panic!("{st:?}"));
+    let after: Vec<S> = st[stale..].iter().map(|x| x.0).collect();
+    assert_eq!(
+        after,
+        vec![
+            S::Washout,
+            S::Parking,
+            S::Parked,
+            S::Engaging,
+            S::Running,
+            S::Washout,
+            S::Parking,
+            S::Parked
+        ]
+    );
+    // Re-engaged only once the feed was back and the seat had been parked
+    // for the 2 s delay.
+    let t_parked = when(ev, S::Parked, 12.0);
+    let t_again = when(ev, S::Engaging, t_parked);
+    assert!(
+        t_again >= 20.0 && t_again >= t_parked + 2.0,
+        "{t_parked} {t_again}"
+    );
+    assert!(notes(ev).contains(&RideNote::Reengaging(Some(StopReason::FeedStale))));
+    assert_eq!(flown.summary.end, LoopEnd::Parked);
+
+    // The plain loop (no ride) parks on the same stall and stays parked.
+    let mut clock = SimulatedClock::starting_at(0.0);
+    let mut seat = new_seat(clock.shared());
+    let mut controller = Controller::new(&cabinet(), Algorithm::Roma).unwrap();
+    let stop = AtomicBool::new(false);
+    let mut plain = Vec::new();
+    let mut f = feed();
+    let s = LoopSettings {
+        duration_s: Some(40.0),
+        ..settings()
+    };
+    run_loop(
+        &mut clock,
+        &mut controller,
+        &mut seat,
+        &mut f,
+        &s,
+        &stop,
+        |e| plain.push(e),
+    );
+    let st: Vec<S> = states(&plain).into_iter().map(|x| x.0).collect();
+    assert_eq!(
+        st,
+        vec![S::Engaging, S::Running, S::Washout, S::Parking, S::Parked]
+    );
+}
+
+#[test]
+fn a_feed_that_is_not_live_parks_until_it_is_again() {
+    let feed = SwayFeed {
+        not_live: Some((12.0, 18.0)),
+        ..SwayFeed::default()
+    };
+    let flown = fly(feed, 40.0, |_, _| {});
+    let ev = &flown.events;
+    let st = states(ev);
+    assert!(
+        st.contains(&(S::Washout, Some(StopReason::FeedLost))),
+        "{st:?}"
+    );
+    let t_parked = when(ev, S::Parked, 12.0);
+    let t_again = when(ev, S::Engaging, t_parked);
+    assert!(t_again >= 18.0, "{t_again}");
+    assert!(notes(ev).contains(&RideNote::FeedLost));
+    assert_eq!(flown.summary.seat.reason, Some(StopReason::SessionEnd));
+}
+
+#[test]
+fn a_crash_washes_out_parks_holds_the_flight_and_reengages() {
+    let crashed_at = Cell::new(None::<f64>);
+    let flown = fly(SwayFeed::default(), 45.0, |e, sig| {
+        if let RunEvent::Status(s) = e {
+            if s.state == S::Running && s.t_s > 10.0 && crashed_at.get().is_none() {
+                sig.report_crash(CrashKind::HardContact);
+                sig.report_reset();
+                crashed_at.set(Some(s.t_s));
+            }
+        }
+    });
+    let ev = &flown.events;
+    let t_crash = crashed_at.get().unwrap();
+    let st = states(ev);
+    let i = st
+        .iter()
+        .position(|x| *x == (S::Washout, Some(StopReason::Crash)))
+        .unwrap_or_else(|| panic!("{st:?}"));
+    let after: Vec<S> = st[i..].iter().map(|x| x.0).collect();
+    assert_eq!(
+        after[..5],
+        [S::Washout, S::Parking, S::Parked, S::Engaging, S::Running]
+    );
+    let n = notes(ev);
+    assert!(
+        n.contains(&RideNote::Crash(CrashKind::HardContact)) && n.contains(&RideNote::FlightReset),
+        "{n:?}"
+    );
+    let t_parked = when(ev, S::Parked, t_crash);
+    let t_run = when(ev, S::Running, t_parked);
+    assert!(when(ev, S::Engaging, t_parked) >= t_parked + 2.0);
+    // The flight stayed frozen from the crash until the seat ran again.
+    for (t, h) in &flown.held {
+        if *t > t_crash + 0.01 && *t < t_run {
+            assert!(*h, "flight released at {t} before running again at {t_run}");
+        }
+        if *t > t_run + 0.01 {
+            assert!(!*h, "flight still held at {t}");
+        }
+    }
+    assert_eq!(flown.summary.end, LoopEnd::Parked);
+}
+
+#[test]
+fn the_ride_is_deterministic() {
+    let run = || {
+        let flown = fly(
+            SwayFeed {
+                stall: Some((11.0, 15.0)),
+                ..SwayFeed::default()
+            },
+            30.0,
+            |e, sig| {
+                if let RunEvent::Status(s) = e {
+                    sig.set_pause(s.t_s > 20.0 && s.t_s < 24.0);
+                }
+            },
+        );
+        (flown.summary, flown.events, flown.frames)
+    };
+    let a = run();
+    let b = run();
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1);
+    assert_eq!(a.2, b.2);
+}
+
+/// The crash scenario headless, through JSBSim itself: the dive is detected
+/// as a crash (and the level flight before it is not), and `Fdm::reset`
+/// takes the flight back to its initial conditions and its clock to 0, from
+/// where it flies the same again.
+#[test]
+fn the_dive_into_the_ground_is_a_crash_and_the_reset_flies_it_again() {
+    use bridge::flight::{load, FlyOptions};
+    use bridge::ride::{crash_check, CrashProbe, RideConfig};
+    let out = tempfile::tempdir().unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scripts/ride/c172x_crash_dive.xml");
+    let (mut fdm, _) = load(&FlyOptions::new(&script, out.path())).unwrap();
+    let cfg = RideConfig::default();
+    let start = fdm.sample().unwrap();
+    assert!((start.h_agl_m - 91.44).abs() < 1.0, "{}", start.h_agl_m);
+    // Fly until the crash: (time, kind, the state one step before).
+    let fly = |fdm: &mut bridge::fdm::Fdm| {
+        let mut before = fdm.sample().unwrap();
+        loop {
+            let s = fdm
+                .step()
+                .unwrap()
+                .expect("the script ends long after the crash");
+            if let Some(kind) = crash_check(&cfg, &CrashProbe::of(fdm, &s, s.t_s)) {
+                return (s.t_s, kind, before);
+            }
+            assert!(s.t_s < 60.0, "no crash in 60 s (h_agl {} m)", s.h_agl_m);
+            before = s;
+        }
+    };
+    let (t1, kind1, before1) = fly(&mut fdm);
+    // Level for 8 s, then a dive that ends at the ground.
+    assert!(t1 > 8.5, "crashed at {t1} s ({kind1:?})");
+    assert!(
+        before1.h_agl_m < 10.0,
+        "crashed {} m above ground ({kind1:?})",
+        before1.h_agl_m
+    );
+    let reset = fdm.reset().unwrap();
+    assert!(fdm.sim_time().abs() < 1e-9, "{}", fdm.sim_time());
+    assert!((reset.h_agl_m - start.h_agl_m).abs() < 0.01);
+    assert!((reset.vc_mps - start.vc_mps).abs() < 0.05);
+    // The script's events are re-armed: the same flight, the same crash.
+    let (t2, kind2, _) = fly(&mut fdm);
+    assert_eq!(kind2, kind1);
+    assert!((t2 - t1).abs() < 0.05, "{t1} vs {t2}");
+}

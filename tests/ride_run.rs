@@ -1,0 +1,398 @@
+//! `bridge run`'s ride as a real process against the virtual controller on
+//! a pseudo-terminal (docs/design.md §10.6): a flight that dives into the
+//! ground is detected as a crash, the seat washes out and parks, the flight
+//! is reset and the seat re-engages, the session goes on and ends with a
+//! washout and park at `--session`; every command on the wire is decoded
+//! and checked against the limits. And the visual: a UDP listener receives
+//! FlightGear's native FDM packets (version 24, 408 bytes) at 60 Hz whose
+//! position and attitude are JSBSim's own (the session log's rows).
+//!
+//! Waits are loops with generous deadlines that only bound a hung test; the
+//! rate check counts packets over seconds with a ±5 Hz band.
+
+mod common;
+
+use bridge::config::CabinetConfig;
+use bridge::net::fgfs_native::{NetFdm, PACKET_LEN, VERSION};
+use bridge::servo::protocol::{self, flags, CommandFrame, Frame};
+use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimCore};
+use bridge::servo::supervisor::SupervisorConfig;
+use bridge::servo::ServoConfig;
+use serialport::{SerialPort, TTYPort};
+use std::io::{ErrorKind, Read, Write};
+use std::net::UdpSocket;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The two runs are real time: one at a time on a small machine.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+const PATIENCE: Duration = Duration::from_secs(180);
+
+/// The virtual controller on a pty, recording every command frame it
+/// decodes (with its arrival time).
+struct Sim {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<(SimController, Vec<CommandFrame>)>>,
+    path: String,
+    _slave: TTYPort,
+}
+
+impl Sim {
+    fn start() -> Self {
+        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
+        master.set_timeout(Duration::from_millis(2)).unwrap();
+        let path = slave.name().expect("the pty has a path");
+        let servo = ServoConfig {
+            controller_watchdog_s: 1.0,
+            ..ServoConfig::default()
+        };
+        let model =
+            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let handle = std::thread::spawn(move || {
+            let _ = bridge::rt::make_current_thread_realtime(70);
+            let mut core = SimCore::new(model, FaultPlan::default());
+            let mut decoder = protocol::Decoder::new();
+            let mut frames = Vec::new();
+            let t0 = Instant::now();
+            let mut buf = [0u8; 256];
+            let mut out = [0u8; 2 * protocol::MAX_WIRE + 40];
+            while !s.load(Ordering::Relaxed) {
+                let now = t0.elapsed().as_secs_f64();
+                match master.read(&mut buf) {
+                    Ok(n) => {
+                        decoder.feed(&buf[..n], |f| {
+                            if let Ok(Frame::Command(c)) = f {
+                                frames.push(c);
+                            }
+                        });
+                        core.receive(now, &buf[..n]);
+                    }
+                    Err(e)
+                        if matches!(
+                            e.kind(),
+                            ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                        ) => {}
+                    Err(_) => std::thread::sleep(Duration::from_millis(5)),
+                }
+                let now = t0.elapsed().as_secs_f64();
+                core.advance(now, &mut |_| {});
+                while let Some(n) = core.pop_due(now, &mut out) {
+                    let _ = master.write_all(&out[..n]).and_then(|()| master.flush());
+                }
+            }
+            (core.model().clone(), frames)
+        });
+        Self {
+            stop,
+            handle: Some(handle),
+            path,
+            _slave: slave,
+        }
+    }
+
+    fn finish(mut self) -> (SimController, Vec<CommandFrame>) {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.take().unwrap().join().unwrap()
+    }
+}
+
+/// `bridge run` with thresholds tolerant of this test's controller thread
+/// being starved on a loaded machine (as tests/run.rs does).
+fn bridge_run(args: &[&str], out: &Path) -> Child {
+    let cfg = out.join("tolerant.toml");
+    std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
+    Command::new(env!("CARGO_BIN_EXE_bridge"))
+        .arg("run")
+        .args(args)
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn wait(mut child: Child) -> (i32, String, String) {
+    let t = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let out = child.wait_with_output().unwrap();
+            return (
+                status.code().unwrap_or(-1),
+                String::from_utf8_lossy(&out.stdout).into_owned(),
+                String::from_utf8_lossy(&out.stderr).into_owned(),
+            );
+        }
+        if t.elapsed() > PATIENCE {
+            let _ = child.kill();
+            panic!("bridge run did not end");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Every command decoded: inside the soft stroke, and while the drives are
+/// on within the speed limit (to two motor counts: the counts round) and
+/// the acceleration limit (to four). Returns the last one.
+fn check_frames(frames: &[CommandFrame]) -> [f64; 3] {
+    let cab = CabinetConfig::default();
+    let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
+    let t = cfg.period_s;
+    let one = cab.axes.to_si([1, 1, 1]);
+    let zero = cab.axes.to_si([0, 0, 0]);
+    let count = [0, 1, 2].map(|i| (one[i] - zero[i]).abs());
+    assert!(frames.len() > 1000, "only {} frames", frames.len());
+    let mut prev: Option<([f64; 3], [f64; 3], u16, u16)> = None;
+    let mut last = [0.0; 3];
+    for f in frames {
+        let p = cab.axes.to_si(f.targets);
+        let mut v = [0.0; 3];
+        for i in 0..3 {
+            let l = cfg.limits[i];
+            assert!(
+                p[i] >= l.min - count[i] && p[i] <= l.max + count[i],
+                "axis {i} commanded to {} outside [{}, {}]",
+                p[i],
+                l.min,
+                l.max
+            );
+            if let Some((q, qv, qflags, qseq)) = prev {
+                // Consecutive frames only (a frame lost on the wire would
+                // make two ticks look like one).
+                if f.seq != qseq.wrapping_add(1) {
+                    continue;
+                }
+                v[i] = (p[i] - q[i]) / t;
+                if (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0 {
+                    assert!(
+                        v[i].abs() <= l.v_max + 2.0 * count[i] / t,
+                        "axis {i} speed {}",
+                        v[i]
+                    );
+                    assert!(
+                        (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
+                        "axis {i} acceleration {}",
+                        (v[i] - qv[i]) / t
+                    );
+                }
+            }
+        }
+        prev = Some((p, v, f.flags, f.seq));
+        last = p;
+    }
+    last
+}
+
+/// The rows of the session log: (header, rows of numbers).
+fn session_rows(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("session").join("vehicle.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn a_crash_parks_resets_the_flight_and_the_session_goes_on() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::workspace_root().join("scripts/ride/c172x_crash_dive.xml");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--session",
+            "60",
+            "--reengage-after",
+            "1",
+        ],
+        out.path(),
+    );
+    let (code, stdout, stderr) = wait(child);
+    let (model, frames) = sim.finish();
+    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
+    assert_eq!(code, 0, "{stdout}\n{stderr}\n{log}");
+
+    // The order of what happened, from run.log.
+    let at = |what: &str, from: usize| {
+        log[from..]
+            .find(what)
+            .map(|i| i + from)
+            .unwrap_or_else(|| panic!("no `{what}` after byte {from} in\n{log}"))
+    };
+    let running = at("state Running", 0);
+    let crash = at("ride crash (", running);
+    let washout = at("state Washout (Crash)", crash);
+    let reset = at("ride flight reset", crash);
+    let parked = at("state Parked", washout);
+    let again = at("ride re-engaging after Crash", parked.max(reset));
+    let running_again = at("state Running", again);
+    let end = at("ride session over", running_again);
+    at("state Washout (SessionEnd)", end);
+    let last_state = log.lines().rev().find(|l| l.contains(" state ")).unwrap();
+    assert!(last_state.contains("state Parked (SessionEnd)"), "{log}");
+
+    // Every command within the limits; the last one the park pose.
+    let last = check_frames(&frames);
+    assert!(
+        (last[0] - 0.206).abs() < 1e-4 && (last[1] - 0.206).abs() < 1e-4,
+        "{last:?}"
+    );
+    assert_eq!(
+        model.faults() & !protocol::faults::WATCHDOG,
+        0,
+        "{:#x}",
+        model.faults()
+    );
+    assert!(
+        stdout.contains("park confirmed by the controller"),
+        "{stdout}"
+    );
+
+    // The session log: the first flight dives into the ground, a second
+    // flight starts again from the initial conditions (300 ft) and flies.
+    let (h, rows) = session_rows(out.path());
+    let (flight, agl, t) = (col(&h, "flight"), col(&h, "h_agl_m"), col(&h, "t_s"));
+    let first: Vec<&Vec<f64>> = rows.iter().filter(|r| r[flight] == 0.0).collect();
+    let second: Vec<&Vec<f64>> = rows.iter().filter(|r| r[flight] == 1.0).collect();
+    assert!(
+        first.len() > 100 && second.len() > 100,
+        "{} {}",
+        first.len(),
+        second.len()
+    );
+    assert!(
+        first.last().unwrap()[agl] < 5.0,
+        "the first flight ended at {} m",
+        first.last().unwrap()[agl]
+    );
+    assert!(
+        (second[0][agl] - 91.4).abs() < 3.0,
+        "the reset flight starts at {} m",
+        second[0][agl]
+    );
+    // One increasing session time across the reset (bridge cue reads it).
+    assert!(rows.windows(2).all(|w| w[1][t] > w[0][t]));
+    bridge::trace::read_vehicle_csv(&out.path().join("session").join("vehicle.csv")).unwrap();
+}
+
+#[test]
+fn the_visual_sends_native_fdm_packets_of_the_flight_at_60_hz() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let rx = UdpSocket::bind("127.0.0.1:0").unwrap();
+    rx.set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    let port = rx.local_addr().unwrap().port();
+    let sim = Sim::start();
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let visual = format!("fgfs:127.0.0.1:{port}");
+    let child = bridge_run(
+        &[
+            script.to_str().unwrap(),
+            "--port",
+            &sim.path,
+            "--duration",
+            "8",
+            "--visual",
+            &visual,
+        ],
+        out.path(),
+    );
+    let listen = std::thread::spawn(move || {
+        let mut got: Vec<(Instant, Vec<u8>)> = Vec::new();
+        let mut buf = [0u8; 2048];
+        let mut quiet = 0;
+        let t = Instant::now();
+        // Until the sender has been quiet for 2 s (the run is over).
+        while quiet < 10 && t.elapsed() < PATIENCE {
+            match rx.recv(&mut buf) {
+                Ok(n) => {
+                    got.push((Instant::now(), buf[..n].to_vec()));
+                    quiet = 0;
+                }
+                Err(_) => quiet += usize::from(!got.is_empty()),
+            }
+        }
+        got
+    });
+    let (code, stdout, stderr) = wait(child);
+    let _ = sim.finish();
+    let got = listen.join().unwrap();
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    assert!(got.len() > 200, "only {} packets", got.len());
+    let packets: Vec<NetFdm> = got
+        .iter()
+        .map(|(_, b)| {
+            assert_eq!(b.len(), PACKET_LEN);
+            assert_eq!(u32::from_be_bytes([b[0], b[1], b[2], b[3]]), VERSION);
+            NetFdm::decode(b).unwrap()
+        })
+        .collect();
+
+    // The rate, from the arrival stamps over the middle of the run (the
+    // sender starts with the first sample and stops after the park).
+    let n = got.len();
+    let (a, b) = (n / 10, n - n / 10);
+    let span = (got[b - 1].0 - got[a].0).as_secs_f64();
+    let rate = (b - 1 - a) as f64 / span;
+    assert!((55.0..=65.0).contains(&rate), "{rate} Hz over {span} s");
+
+    // Position and attitude are the flight's: each packet matches a row of
+    // the session log to float precision.
+    let (h, rows) = session_rows(out.path());
+    let c = [
+        "phi_rad",
+        "theta_rad",
+        "psi_rad",
+        "lat_rad",
+        "lon_rad",
+        "h_sl_m",
+    ]
+    .map(|k| col(&h, k));
+    let mut matched = 0;
+    for p in &packets {
+        let found = rows.iter().any(|r| {
+            let f32_close = |x: f32, y: f64| ((x as f64) - y).abs() <= 1e-6 * (1.0 + y.abs());
+            f32_close(p.phi_rad, r[c[0]])
+                && f32_close(p.theta_rad, r[c[1]])
+                && f32_close(p.psi_rad, r[c[2]])
+                && (p.latitude_rad - r[c[3]]).abs() <= 1e-12
+                && (p.longitude_rad - r[c[4]]).abs() <= 1e-12
+                && (p.altitude_m - r[c[5]]).abs() <= 1e-9
+        });
+        matched += usize::from(found);
+    }
+    // Every packet but those built before the log's first row or after its
+    // last (the seat parked while the flight went on) is the flight's own.
+    assert!(
+        matched * 100 >= packets.len() * 95,
+        "{matched} of {} packets match",
+        packets.len()
+    );
+    // And the packets move with the flight: the turns script turns.
+    let psi: Vec<f32> = packets.iter().map(|p| p.psi_rad).collect();
+    let spread =
+        psi.iter().cloned().fold(f32::MIN, f32::max) - psi.iter().cloned().fold(f32::MAX, f32::min);
+    assert!(spread > 0.0, "the heading never changed");
+}
