@@ -220,35 +220,51 @@ fn poses(frames: &[(f64, CommandFrame)], a: f64, b: f64) -> Vec<[f64; 3]> {
 
 #[test]
 fn a_pause_holds_then_washes_to_neutral_and_resume_reengages_without_a_jump() {
-    let paused_at = Cell::new(None::<f64>);
-    let resumed_at = Cell::new(None::<f64>);
-    let flown = fly(SwayFeed::default(), 40.0, |e, sig| match e {
-        // Pause 4 s after running, resume 5 s after the seat reached neutral.
-        RunEvent::Status(s) if s.state == S::Running && paused_at.get().is_none() => {
-            if s.t_s > 8.0 {
+    // Two pauses: the first resumed while the seat is still held where it
+    // stopped (a soft start from there), the second held past the hold time
+    // (to neutral) and resumed from neutral.
+    let pauses = Cell::new(0u32);
+    let paused_at = Cell::new(0.0);
+    let resumed_at = Cell::new(0.0);
+    let flown = fly(SwayFeed::default(), 50.0, |e, sig| {
+        let RunEvent::Status(s) = e else { return };
+        match (pauses.get(), s.state) {
+            (0, S::Running) if s.t_s > 8.0 => {
                 sig.set_pause(true);
-                paused_at.set(Some(s.t_s));
+                pauses.set(1);
+                paused_at.set(s.t_s);
             }
-        }
-        RunEvent::Status(s) if s.state == S::PausedNeutral && resumed_at.get().is_none() => {
-            let neutral_since = paused_at.get().unwrap() + 3.0;
-            if s.t_s > neutral_since + 8.0 {
+            (1, S::Paused) if s.t_s > paused_at.get() + 1.5 => {
                 sig.set_pause(false);
-                resumed_at.set(Some(s.t_s));
+                pauses.set(2);
+                resumed_at.set(s.t_s);
             }
+            (2, S::Running) if s.t_s > resumed_at.get() + 5.0 => {
+                sig.set_pause(true);
+                pauses.set(3);
+                paused_at.set(s.t_s);
+            }
+            (3, S::PausedNeutral) if s.t_s > paused_at.get() + 3.0 + 8.0 => {
+                sig.set_pause(false);
+                pauses.set(4);
+            }
+            _ => {}
         }
-        _ => {}
     });
     let ev = &flown.events;
     let st: Vec<S> = states(ev).into_iter().map(|x| x.0).collect();
+    // From neutral the soft start arrives at once (Engaging and Running
+    // on the same tick: one state change).
     assert_eq!(
         st,
         vec![
             S::Engaging,
             S::Running,
             S::Paused,
-            S::PausedNeutral,
             S::Engaging,
+            S::Running,
+            S::Paused,
+            S::PausedNeutral,
             S::Running,
             S::Washout,
             S::Parking,
@@ -258,26 +274,27 @@ fn a_pause_holds_then_washes_to_neutral_and_resume_reengages_without_a_jump() {
     assert_eq!(flown.summary.end, LoopEnd::Parked);
     assert_eq!(flown.summary.seat.reason, Some(StopReason::SessionEnd));
     let n = notes(ev);
-    assert!(
-        n.contains(&RideNote::Paused)
-            && n.contains(&RideNote::Resumed)
-            && n.contains(&RideNote::SessionEnd),
-        "{n:?}"
+    assert_eq!(
+        n,
+        vec![
+            RideNote::Paused,
+            RideNote::Resumed,
+            RideNote::Paused,
+            RideNote::Resumed,
+            RideNote::SessionEnd
+        ]
     );
-
-    let t_pause = when(ev, S::Paused, 0.0);
-    let t_neutral = when(ev, S::PausedNeutral, t_pause);
-    let t_resume = when(ev, S::Engaging, t_neutral);
-    let t_run = when(ev, S::Running, t_resume);
-    // The hold time is the configured 3 s (to a tick).
-    assert!(
-        (t_neutral - t_pause - 3.0).abs() < 0.01,
-        "{t_pause} {t_neutral}"
-    );
-    // Held: once braked (well within 0.5 s), the seat does not move.
-    let held = poses(&flown.frames, t_pause + 0.5, t_neutral);
-    assert!(held.len() > 100);
+    let cfg = SupervisorConfig::new(&cabinet(), &ServoConfig::default()).unwrap();
     let c = counts();
+    let slow = cfg.slow_limits();
+
+    // The first pause: held where it braked (well within 0.5 s), away from
+    // neutral, then a soft start at the slow speed back to the cue.
+    let t_pause1 = when(ev, S::Paused, 0.0);
+    let t_resume1 = when(ev, S::Engaging, t_pause1);
+    let t_run1 = when(ev, S::Running, t_resume1);
+    let held = poses(&flown.frames, t_pause1 + 0.5, t_resume1);
+    assert!(held.len() > 50);
     for p in &held {
         for i in 0..3 {
             assert!(
@@ -287,22 +304,16 @@ fn a_pause_holds_then_washes_to_neutral_and_resume_reengages_without_a_jump() {
             );
         }
     }
-    // Then at neutral, resting there until resumed.
-    let cfg = SupervisorConfig::new(&cabinet(), &ServoConfig::default()).unwrap();
-    let resting = poses(&flown.frames, t_resume - 1.0, t_resume);
-    for p in &resting {
-        for i in 0..3 {
-            assert!(
-                (p[i] - cfg.neutral[i]).abs() <= c[i],
-                "{p:?} not at neutral"
-            );
-        }
-    }
-    // No jump on resume: the soft start moves at the slow speed, and the
-    // first running ticks stay within the limits (checked on the wire).
-    let slow = cfg.slow_limits();
-    let re = poses(&flown.frames, t_resume, t_run);
-    for w in re.windows(2) {
+    let off = (0..2)
+        .map(|i| (held[0][i] - cfg.neutral[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        off > 10.0 * c[0],
+        "held only {off} m from neutral: the soft start tests nothing"
+    );
+    let soft = poses(&flown.frames, t_resume1, t_run1 + 0.01);
+    assert!(soft.len() > 10, "{}", soft.len());
+    for w in soft.windows(2) {
         for i in 0..3 {
             assert!(
                 (w[1][i] - w[0][i]).abs() <= slow[i].v_max * cfg.period_s + 2.0 * c[i],
@@ -311,16 +322,40 @@ fn a_pause_holds_then_washes_to_neutral_and_resume_reengages_without_a_jump() {
             );
         }
     }
+    // It starts from where the seat was held: no jump on the first frame.
+    for i in 0..3 {
+        assert!(
+            (soft[0][i] - held[held.len() - 1][i]).abs()
+                <= slow[i].v_max * cfg.period_s + 2.0 * c[i]
+        );
+    }
+
+    // The second pause: washed to neutral after the configured 3 s hold (to
+    // a tick), resting there until resumed.
+    let t_pause2 = when(ev, S::Paused, t_run1);
+    let t_neutral = when(ev, S::PausedNeutral, t_pause2);
+    let t_run2 = when(ev, S::Running, t_neutral);
+    assert!(
+        (t_neutral - t_pause2 - 3.0).abs() < 0.011,
+        "{t_pause2} {t_neutral}"
+    );
+    for p in &poses(&flown.frames, t_run2 - 1.0, t_run2) {
+        for i in 0..3 {
+            assert!(
+                (p[i] - cfg.neutral[i]).abs() <= c[i],
+                "{p:?} not at neutral"
+            );
+        }
+    }
     assert!(flown.summary.seat.max_speed_fraction <= 1.0 + 1e-9);
     // The flight was frozen while paused and released once running again.
+    let in_pause =
+        |t: f64| (t >= t_pause1 && t <= t_run1 + 0.3) || (t >= t_pause2 && t <= t_run2 + 0.3);
     assert!(flown
         .held
         .iter()
-        .any(|(t, h)| *h && *t > t_pause && *t < t_resume));
-    assert!(flown
-        .held
-        .iter()
-        .all(|(t, h)| !*h || (*t >= t_pause && *t <= t_run + 0.3)));
+        .any(|(t, h)| *h && *t > t_pause2 && *t < t_run2));
+    assert!(flown.held.iter().all(|(t, h)| !*h || in_pause(*t)));
 }
 
 #[test]

@@ -140,10 +140,15 @@ fn wait(mut child: Child) -> (i32, String, String) {
     }
 }
 
-/// Every command decoded: inside the soft stroke, and while the drives are
-/// on within the speed limit (to two motor counts: the counts round) and
-/// the acceleration limit (to four). Returns the last one.
-fn check_frames(frames: &[CommandFrame]) -> [f64; 3] {
+/// Every command decoded: inside the soft stroke (exactly, to a motor
+/// count), and while the drives are on within the speed limit (to two
+/// counts: the counts round) and the acceleration limit (to four) from one
+/// frame to the next. A command the servo thread could not take in time is
+/// dropped before it gets a sequence number (the run counts them,
+/// `dropped`), so the frame after it carries two ticks of motion: at most
+/// `2·dropped` frames may break the per-tick bounds, and none moves more
+/// than two ticks' worth. Returns the last command.
+fn check_frames(frames: &[CommandFrame], dropped: u64) -> [f64; 3] {
     let cab = CabinetConfig::default();
     let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
     let t = cfg.period_s;
@@ -153,9 +158,11 @@ fn check_frames(frames: &[CommandFrame]) -> [f64; 3] {
     assert!(frames.len() > 1000, "only {} frames", frames.len());
     let mut prev: Option<([f64; 3], [f64; 3], u16, u16)> = None;
     let mut last = [0.0; 3];
+    let mut over = 0u64;
     for f in frames {
         let p = cab.axes.to_si(f.targets);
         let mut v = [0.0; 3];
+        let mut bad = false;
         for i in 0..3 {
             let l = cfg.limits[i];
             assert!(
@@ -174,22 +181,37 @@ fn check_frames(frames: &[CommandFrame]) -> [f64; 3] {
                 v[i] = (p[i] - q[i]) / t;
                 if (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0 {
                     assert!(
-                        v[i].abs() <= l.v_max + 2.0 * count[i] / t,
-                        "axis {i} speed {}",
-                        v[i]
+                        v[i].abs() <= 2.0 * l.v_max + 2.0 * count[i] / t,
+                        "axis {i} moved {} m in one frame",
+                        v[i] * t
                     );
-                    assert!(
-                        (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
-                        "axis {i} acceleration {}",
-                        (v[i] - qv[i]) / t
-                    );
+                    bad |= v[i].abs() > l.v_max + 2.0 * count[i] / t
+                        || (v[i] - qv[i]).abs() > l.a_max * t + 4.0 * count[i] / t;
                 }
             }
         }
+        over += u64::from(bad);
         prev = Some((p, v, f.flags, f.seq));
         last = p;
     }
+    assert!(
+        over <= 2 * dropped,
+        "{over} frames broke the per-tick speed or acceleration bound, {dropped} commands dropped"
+    );
     last
+}
+
+/// The number after `key ` in `text`.
+fn number_after(text: &str, key: &str) -> u64 {
+    let tail = text
+        .split(&format!("{key} "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no `{key}` in {text}"));
+    tail.chars()
+        .take_while(|c| c.is_ascii_digit())
+        .collect::<String>()
+        .parse()
+        .unwrap()
 }
 
 /// The rows of the session log: (header, rows of numbers).
@@ -253,7 +275,7 @@ fn a_crash_parks_resets_the_flight_and_the_session_goes_on() {
     assert!(last_state.contains("state Parked (SessionEnd)"), "{log}");
 
     // Every command within the limits; the last one the park pose.
-    let last = check_frames(&frames);
+    let last = check_frames(&frames, number_after(&stdout, "commands dropped"));
     assert!(
         (last[0] - 0.206).abs() < 1e-4 && (last[1] - 0.206).abs() < 1e-4,
         "{last:?}"
