@@ -775,8 +775,17 @@ impl CabinetConfig {
                 })?,
             None => Default::default(),
         };
-        // `[ride]` belongs to the cabinet runtime (`crate::ride::RideConfig`).
-        table.remove("ride");
+        // `[ride]` belongs to the cabinet runtime (`crate::ride::RideConfig`);
+        // checked here too, so that `bridge config --check` refuses it.
+        if let Some(v) = table.remove("ride") {
+            let ride: crate::ride::RideConfig =
+                v.try_into()
+                    .map_err(|e: toml::de::Error| ConfigError::Parse {
+                        path: path.to_path_buf(),
+                        message: format!("[ride]: {e}"),
+                    })?;
+            ride.validate()?;
+        }
         let cfg: Self = toml::Value::Table(table).try_into().map_err(parse)?;
         cfg.validate()?;
         servo.validate(&cfg)?;
@@ -1280,6 +1289,16 @@ mod tests {
             e.contains("`limits.slider_soft_margin_m` = 0.03") && e.contains("soft stroke"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_bad_ride_table_is_refused_with_the_cabinet() {
+        let ok = "[ride]\npause_hold_s = 2.0\n";
+        CabinetConfig::from_toml(ok, Path::new("r.toml")).unwrap();
+        let e = CabinetConfig::from_toml("[ride]\nsettle_s = 20.0\n", Path::new("r.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ride.settle_s") && e.contains("[0, 10]"), "{e}");
     }
 
     #[test]
