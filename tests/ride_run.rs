@@ -405,6 +405,10 @@ fn the_visual_sends_native_fdm_packets_of_the_flight_at_60_hz() {
         });
         matched += usize::from(found);
     }
+    eprintln!(
+        "visual: {} packets, {rate:.2} Hz over {span:.2} s, {matched} match a session-log row",
+        packets.len()
+    );
     // Every packet but those built before the log's first row or after its
     // last (the seat parked while the flight went on) is the flight's own.
     assert!(
