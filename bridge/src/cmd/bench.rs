@@ -456,6 +456,7 @@ fn one_run(
         servo,
         algorithm: Algorithm::Roma,
         duration_s: Some(args.duration),
+        ride: Default::default(),
     };
     let (s, source) = match feed {
         FeedChoice::InProcess => (
