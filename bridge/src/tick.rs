@@ -30,6 +30,7 @@
 
 use crate::controller::TickOut;
 use crate::servo::supervisor::SupervisorState;
+use crate::trace::CsvRow;
 use cueing::roma::KktCase;
 use cueing::Algorithm;
 use std::io::{self, Write};
@@ -105,11 +106,11 @@ pub fn kkt_name(c: KktCase) -> &'static str {
     }
 }
 
-/// Writes tick records as CSV rows, without allocating per row.
+/// Writes tick records as CSV rows, without allocating per row (each row is
+/// formatted in a [`CsvRow`] and written in one call).
 pub struct TicksCsvWriter<W: Write> {
     out: W,
-    fmt: ryu::Buffer,
-    int: itoa::Buffer,
+    row: CsvRow,
 }
 
 impl<W: Write> std::fmt::Debug for TicksCsvWriter<W> {
@@ -125,84 +126,62 @@ impl<W: Write> TicksCsvWriter<W> {
         out.write_all(b"\n")?;
         Ok(Self {
             out,
-            fmt: ryu::Buffer::new(),
-            int: itoa::Buffer::new(),
+            row: CsvRow::new(),
         })
-    }
-
-    fn f(&mut self, v: f64) -> io::Result<()> {
-        if v.is_finite() {
-            self.out.write_all(self.fmt.format_finite(v).as_bytes())?;
-        } else {
-            self.out.write_all(if v.is_nan() {
-                b"NaN"
-            } else if v > 0.0 {
-                b"inf"
-            } else {
-                b"-inf"
-            })?;
-        }
-        self.out.write_all(b",")
-    }
-
-    fn i(&mut self, v: i64) -> io::Result<()> {
-        self.out.write_all(self.int.format(v).as_bytes())?;
-        self.out.write_all(b",")
-    }
-
-    fn s(&mut self, v: &str) -> io::Result<()> {
-        self.out.write_all(v.as_bytes())?;
-        self.out.write_all(b",")
     }
 
     /// Writes one row.
     pub fn write(&mut self, r: &TickRecord) -> io::Result<()> {
         let o = &r.out;
         let d = &o.cue.diag;
-        self.i(o.k as i64)?;
-        self.f(o.t_s)?;
-        self.i(r.segment as i64)?;
-        self.s(algorithm_name(r.algorithm))?;
+        let row = &mut self.row;
+        row.int(o.k as i64);
+        row.byte(b',');
+        row.float(o.t_s);
+        row.byte(b',');
+        row.int(r.segment as i64);
+        row.byte(b',');
+        row.text(algorithm_name(r.algorithm).as_bytes());
+        row.byte(b',');
+        let p = o.cue.pose;
+        let w = o.cue.rate;
+        let s = o.sent_pose;
         for v in o
             .input
             .specific_force
             .iter()
             .chain(o.input.angular_velocity.iter())
+            .chain(&d.onset_demand)
+            .chain(&d.onset_unscaled)
+            .chain(&[p.yaw, p.pitch, p.roll, w.yaw, w.pitch, w.roll])
+            .chain(&d.classical_command)
+            .chain(&[d.pitch.w, d.roll.w])
         {
-            self.f(*v)?;
+            row.float(*v);
+            row.byte(b',');
         }
-        for v in d.onset_demand.iter().chain(&d.onset_unscaled) {
-            self.f(*v)?;
-        }
-        let p = o.cue.pose;
-        let w = o.cue.rate;
-        for v in [p.yaw, p.pitch, p.roll, w.yaw, w.pitch, w.roll] {
-            self.f(v)?;
-        }
-        for v in d.classical_command {
-            self.f(v)?;
-        }
-        self.f(d.pitch.w)?;
-        self.f(d.roll.w)?;
         for c in [d.yaw.case, d.pitch.case, d.roll.case] {
-            self.s(kkt_name(c))?;
+            row.text(kkt_name(c).as_bytes());
+            row.byte(b',');
         }
         for v in [o.cmd.p1, o.cmd.p2, o.cmd.turntable] {
-            self.f(v)?;
+            row.float(v);
+            row.byte(b',');
         }
         for c in o.counts {
-            self.i(c)?;
+            row.int(c);
+            row.byte(b',');
         }
-        let s = o.sent_pose;
         for v in [s.yaw, s.pitch, s.roll, o.onset_sent[0], o.onset_sent[1]] {
-            self.f(v)?;
+            row.float(v);
+            row.byte(b',');
         }
-        self.i(o.limited as i64)?;
-        self.i(o.ik_failed as i64)?;
-        self.i(d.input_rejected as i64)?;
-        self.s(supervisor_state_name(r.seat.state))?;
-        self.out
-            .write_all(if r.seat.limited { b"1\n" } else { b"0\n" })
+        for flag in [o.limited, o.ik_failed, d.input_rejected] {
+            row.text(if flag { b"1," } else { b"0," });
+        }
+        row.text(supervisor_state_name(r.seat.state).as_bytes());
+        row.text(if r.seat.limited { b",1\n" } else { b",0\n" });
+        row.write_to(&mut self.out)
     }
 
     /// Flushes and returns the underlying writer.

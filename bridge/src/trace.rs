@@ -25,10 +25,96 @@ use std::path::{Path, PathBuf};
 pub const VEHICLE_CSV_HEADER: &str = "t_s,fx_mps2,fy_mps2,fz_mps2,p_radps,q_radps,r_radps,\
 pdot_radps2,qdot_radps2,rdot_radps2,phi_rad,theta_rad,psi_rad,vc_mps,h_agl_m,wow,segment";
 
+/// One CSV row being formatted: its fields go into a buffer reused from row
+/// to row, and the finished row reaches the writer in one call.
+///
+/// Handing every field and separator to a `BufWriter` on its own cost about
+/// as much again as the number formatting itself (two calls per field, each
+/// a bounds check and a copy); here a field is one append. The bytes are the
+/// same: numbers in their shortest round-trip form (`ryu`), non-finite ones
+/// as `NaN`, `inf` and `-inf`.
+pub struct CsvRow {
+    buf: Vec<u8>,
+    fmt: ryu::Buffer,
+    int: itoa::Buffer,
+}
+
+impl std::fmt::Debug for CsvRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CsvRow")
+            .field("len", &self.buf.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Default for CsvRow {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CsvRow {
+    /// An empty row with room for the longest row of our files (grows if
+    /// ever needed).
+    pub fn new() -> Self {
+        Self {
+            buf: Vec::with_capacity(1024),
+            fmt: ryu::Buffer::new(),
+            int: itoa::Buffer::new(),
+        }
+    }
+
+    /// Appends a number (shortest round-trip form; `NaN`, `inf`, `-inf`
+    /// when not finite).
+    #[inline]
+    pub fn float(&mut self, v: f64) {
+        if v.is_finite() {
+            self.buf
+                .extend_from_slice(self.fmt.format_finite(v).as_bytes());
+        } else {
+            // Non-finite values are written as such so a reader can reject
+            // the row and name it.
+            self.buf.extend_from_slice(if v.is_nan() {
+                b"NaN"
+            } else if v > 0.0 {
+                b"inf"
+            } else {
+                b"-inf"
+            });
+        }
+    }
+
+    /// Appends an integer.
+    #[inline]
+    pub fn int<I: itoa::Integer>(&mut self, v: I) {
+        self.buf.extend_from_slice(self.int.format(v).as_bytes());
+    }
+
+    /// Appends bytes as they are (a name, a separator, `0,`).
+    #[inline]
+    pub fn text(&mut self, s: &[u8]) {
+        self.buf.extend_from_slice(s);
+    }
+
+    /// Appends one byte (a separator).
+    #[inline]
+    pub fn byte(&mut self, b: u8) {
+        self.buf.push(b);
+    }
+
+    /// Writes the row to `out` and empties it for the next one.
+    #[inline]
+    pub fn write_to<W: Write>(&mut self, out: &mut W) -> io::Result<()> {
+        let r = out.write_all(&self.buf);
+        self.buf.clear();
+        r
+    }
+}
+
 /// Writes vehicle samples as CSV rows, without allocating per row.
 pub struct VehicleCsvWriter<W: Write> {
     out: W,
-    fmt: ryu::Buffer,
+    row: CsvRow,
 }
 
 impl<W: Write> std::fmt::Debug for VehicleCsvWriter<W> {
@@ -44,31 +130,14 @@ impl<W: Write> VehicleCsvWriter<W> {
         out.write_all(b"\n")?;
         Ok(Self {
             out,
-            fmt: ryu::Buffer::new(),
+            row: CsvRow::new(),
         })
-    }
-
-    fn num(&mut self, v: f64, sep: u8) -> io::Result<()> {
-        if v.is_finite() {
-            self.out.write_all(self.fmt.format_finite(v).as_bytes())?;
-        } else {
-            // Non-finite values are written as such (NaN, inf, -inf) so a
-            // reader can reject the row and name it.
-            let s: &[u8] = if v.is_nan() {
-                b"NaN"
-            } else if v > 0.0 {
-                b"inf"
-            } else {
-                b"-inf"
-            };
-            self.out.write_all(s)?;
-        }
-        self.out.write_all(&[sep])
     }
 
     /// Writes one row.
     pub fn write(&mut self, s: &VehicleSample) -> io::Result<()> {
-        self.num(s.t_s, b',')?;
+        let row = &mut self.row;
+        row.float(s.t_s);
         for v in s
             .specific_force_body
             .iter()
@@ -76,15 +145,17 @@ impl<W: Write> VehicleCsvWriter<W> {
             .chain(&s.body_accel)
             .chain(&s.euler)
         {
-            self.num(*v, b',')?;
+            row.byte(b',');
+            row.float(*v);
         }
-        self.num(s.vc_mps, b',')?;
-        self.num(s.h_agl_m, b',')?;
-        self.out
-            .write_all(if s.weight_on_wheels { b"1," } else { b"0," })?;
-        let mut b = itoa::Buffer::new();
-        self.out.write_all(b.format(s.segment).as_bytes())?;
-        self.out.write_all(b"\n")
+        row.byte(b',');
+        row.float(s.vc_mps);
+        row.byte(b',');
+        row.float(s.h_agl_m);
+        row.text(if s.weight_on_wheels { b",1," } else { b",0," });
+        row.int(s.segment);
+        row.byte(b'\n');
+        row.write_to(&mut self.out)
     }
 
     /// Flushes and returns the underlying writer.

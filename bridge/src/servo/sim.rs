@@ -83,6 +83,9 @@ impl SimConfig {
 #[derive(Debug, Clone)]
 pub struct SimController {
     cfg: SimConfig,
+    /// The lag's gain per servo tick, `1 − exp(−tick_s / lag_s)` (computed
+    /// once: the servo loop runs it a thousand times a second).
+    lag_gain: f64,
     axes: [AxisLimiter; 3],
     park_move: Option<[AxisLimiter; 3]>,
     t_s: Option<f64>,
@@ -132,6 +135,7 @@ impl SimController {
         };
         Ok(Self {
             cfg,
+            lag_gain: 1.0 - (-cfg.tick_s / cfg.lag_s.max(1e-6)).exp(),
             axes: [axis(0)?, axis(1)?, axis(2)?],
             park_move: None,
             t_s: None,
@@ -301,7 +305,7 @@ impl SimController {
             self.park_move = Some(m);
         }
         let mut done = true;
-        let k = 1.0 - (-dt / self.cfg.lag_s.max(1e-6)).exp();
+        let k = self.lag_gain;
         for i in 0..3 {
             let goal = match (self.mode, &mut self.park_move) {
                 (ControllerMode::Following, _) => self.target[i],
