@@ -8,11 +8,14 @@
 //!   three threads, resampling, cueing, kinematics, limiter, both CSVs.
 //!   The ratio to `bare_jsbsim` is the pipeline's overhead (target < 1.10).
 //!   It can only be met when the cueing and output threads get a core of
-//!   their own: their work alone (the cueing about 13 ms, formatting
-//!   `ticks.csv` about 10 ms and `vehicle.csv` about 6 ms, writing the
-//!   12 MB to the page cache about 4 ms) is a fifth of JSBSim's 180 ms, so
-//!   on a loaded machine that leaves the process one core the run takes its
-//!   CPU time, about 1.2 × bare.
+//!   their own. In instructions (callgrind on `examples/flight_cost.rs`,
+//!   c172x_turns, one flight): bare JSBSim 2.10 G, this flight 2.60 G
+//!   (1.23×). Beyond JSBSim: the controllers 0.12 G, the seat stage (the
+//!   supervisor and the virtual controller with its 1 ms servo loop, the
+//!   30 s engage before the flight included) 0.14 G, `ticks.csv` 0.13 G and
+//!   `vehicle.csv` 0.08 G (0.17 G of those two is the shortest round-trip
+//!   number formatting itself). On a loaded machine that leaves the process
+//!   one core the run takes its CPU time, about 1.2 × bare.
 //! * `flight/one_thread_same_work`: the same work as `bridge_fly_roma` in one
 //!   loop on one thread: what the flight costs when there is a single core
 //!   for it. `bridge_fly_roma` at or below it means the threads and channels

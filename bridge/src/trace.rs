@@ -454,6 +454,34 @@ mod tests {
         assert!(lines[1].ends_with(",1,0"));
     }
 
+    #[test]
+    fn a_row_is_written_byte_for_byte() {
+        let s = VehicleSample {
+            t_s: 0.5,
+            specific_force_body: [f64::NAN, f64::INFINITY, f64::NEG_INFINITY],
+            body_rates: [-0.0, 1e-7, 123456789.125],
+            body_accel: [0.1, -2.5, 3.0],
+            euler: [0.0, 1e300, -1.0 / 3.0],
+            vc_mps: 50.0,
+            h_agl_m: 1.25,
+            weight_on_wheels: true,
+            segment: 12,
+        };
+        let mut w = VehicleCsvWriter::new(Vec::new()).unwrap();
+        w.write(&s).unwrap();
+        w.write(&VehicleSample::default()).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(
+            rows,
+            [
+                "0.5,NaN,inf,-inf,-0.0,1e-7,123456789.125,0.1,-2.5,3.0,0.0,1e300,\
+                 -0.3333333333333333,50.0,1.25,1,12",
+                "0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0,0",
+            ]
+        );
+    }
+
     fn write_tmp(text: &str) -> (tempfile::TempDir, PathBuf) {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("trace.csv");
