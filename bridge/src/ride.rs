@@ -40,6 +40,10 @@ pub enum CrashKind {
     /// A specific force beyond [`RideConfig::max_specific_force_mps2`] (an
     /// impact no airframe survives).
     Overload,
+    /// Not a crash: the pilot asked for a reset (a button or a key). It takes
+    /// the crash's path, so the seat washes out and parks before the flight
+    /// jumps back to its initial conditions.
+    PilotReset,
 }
 
 impl CrashKind {
@@ -50,6 +54,7 @@ impl CrashKind {
             Self::NonFinite => 3,
             Self::Attitude => 4,
             Self::Overload => 5,
+            Self::PilotReset => 6,
         }
     }
 
@@ -60,6 +65,7 @@ impl CrashKind {
             3 => Self::NonFinite,
             4 => Self::Attitude,
             5 => Self::Overload,
+            6 => Self::PilotReset,
             _ => return None,
         })
     }

@@ -45,7 +45,7 @@ use crate::control_loop::{
 use crate::controller::Controller;
 use crate::controls::Pilot;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
-use crate::ride::{crash_check, CrashProbe, RideConfig, RideSignals};
+use crate::ride::{crash_check, CrashKind, CrashProbe, RideConfig, RideSignals};
 use crate::rt;
 use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
 use crate::servo::protocol::ControllerMode;
@@ -186,6 +186,9 @@ pub struct RideOptions {
     /// The operator's pause, park and engage; the flight's crashes and
     /// resets; the flight's hold.
     pub signals: Arc<RideSignals>,
+    /// Start the engines again after every reset (`--aircraft`: the flight
+    /// started ready to fly, and its initial conditions have them off).
+    pub ready_to_fly: bool,
 }
 
 /// What the servo thread returns: the link's totals, the feed-to-wire and
@@ -315,6 +318,7 @@ pub fn run_from(
             config: ride_opts.config,
             visual: visual.is_some().then_some(&slot),
             log: session_log,
+            ready_to_fly: ride_opts.ready_to_fly,
         };
         let ended = &loop_ended;
         let dynamics = scope.spawn(move || match producer {
@@ -638,6 +642,30 @@ struct FlightSide<'a> {
     config: RideConfig,
     visual: Option<&'a VisualSlot>,
     log: Option<SessionLog>,
+    /// Start the engines again after a reset ([`RideOptions::ready_to_fly`]).
+    ready_to_fly: bool,
+}
+
+/// The pilot's buttons acting on the ride (docs/design.md §13.0): pause
+/// toggles the ride's pause; park asks the loop to wash out and park; engage
+/// releases a park or a pause and asks to engage. Returns whether the pilot
+/// asked for a reset (which the caller takes through the crash path). Stop
+/// has already set the stop flag.
+fn ride_actions(actions: crate::controls::Actions, signals: &RideSignals) -> bool {
+    use crate::controls::Action;
+    for a in actions.iter() {
+        match a {
+            Action::Pause => signals.set_pause(!signals.pause_wanted()),
+            Action::Park => signals.set_park(true),
+            Action::Engage => {
+                signals.set_park(false);
+                signals.set_pause(false);
+                signals.request_engage();
+            }
+            Action::Reset | Action::Stop => {}
+        }
+    }
+    actions.contains(crate::controls::Action::Reset)
 }
 
 /// Steps JSBSim so that sim time follows the wall clock, pushing each
@@ -681,19 +709,28 @@ fn dynamics_loop(
                 (base_wall, base_sim) = (wall, fdm.sim_time());
             }
             while fdm.sim_time() - base_sim < wall - base_wall {
-                crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
+                let actions = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
+                let reset_asked = ride_actions(actions, side.signals);
                 let Some(s) = fdm.step()? else {
                     return Ok(());
                 };
                 let t = fdm.sim_time();
-                if let Some(kind) =
+                let crash = if reset_asked {
+                    Some(CrashKind::PilotReset)
+                } else {
                     crash_check(&side.config, &CrashProbe::of(fdm, &s, t - flight_start))
-                {
+                };
+                if let Some(kind) = crash {
                     // Freeze first, so that the reset flight does not run
                     // before the loop has parked and re-engaged the seat.
                     side.signals.report_crash(kind);
                     flown += t - flight_start;
                     current = fdm.reset()?;
+                    if side.ready_to_fly {
+                        // The initial conditions have the engines off again.
+                        crate::controls::aircraft::ready_to_fly(fdm)?;
+                        current = fdm.sample()?;
+                    }
                     flight += 1;
                     flight_start = fdm.sim_time();
                     side.signals.report_reset();

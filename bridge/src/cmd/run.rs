@@ -420,6 +420,7 @@ fn ride_options(args: &RunArgs) -> anyhow::Result<RideOptions> {
         visual,
         session_log: Some(args.out.join("session").join("vehicle.csv")),
         signals: Default::default(),
+        ready_to_fly: args.aircraft.is_some() && args.net.source.is_none(),
     })
 }
 
