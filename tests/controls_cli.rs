@@ -10,11 +10,13 @@
 
 mod common;
 
+use common::pty::{drain, nonblocking, openpty, same_settings, termios, write_keys};
+
 use bridge::config::CabinetConfig;
 use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
 use bridge::servo::ServoConfig;
 use serialport::{SerialPort, TTYPort};
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::fd::OwnedFd;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -367,58 +369,6 @@ fn run_refuses_a_missing_device_before_anything_moves() {
     );
 }
 
-/// A pseudo-terminal: (master, slave).
-fn openpty() -> (OwnedFd, OwnedFd) {
-    let (mut m, mut s) = (0, 0);
-    // SAFETY: openpty writes two descriptors; null name, termios and size.
-    let r = unsafe {
-        libc::openpty(
-            &mut m,
-            &mut s,
-            std::ptr::null_mut(),
-            std::ptr::null(),
-            std::ptr::null(),
-        )
-    };
-    assert_eq!(r, 0, "openpty: {}", std::io::Error::last_os_error());
-    // SAFETY: fresh descriptors owned from here on.
-    unsafe { (OwnedFd::from_raw_fd(m), OwnedFd::from_raw_fd(s)) }
-}
-
-fn termios(fd: &OwnedFd) -> libc::termios {
-    // SAFETY: zeroed termios filled by tcgetattr on a valid descriptor.
-    let mut t: libc::termios = unsafe { std::mem::zeroed() };
-    assert_eq!(unsafe { libc::tcgetattr(fd.as_raw_fd(), &mut t) }, 0);
-    t
-}
-
-fn same_settings(a: &libc::termios, b: &libc::termios) -> bool {
-    a.c_iflag == b.c_iflag
-        && a.c_oflag == b.c_oflag
-        && a.c_cflag == b.c_cflag
-        && a.c_lflag == b.c_lflag
-        && a.c_cc == b.c_cc
-}
-
-/// Reads what the master side has (non-blocking) into `buf`.
-fn drain(master: &OwnedFd, buf: &mut String) {
-    let mut b = [0u8; 4096];
-    loop {
-        // SAFETY: reading into a stack buffer from a non-blocking descriptor.
-        let n = unsafe { libc::read(master.as_raw_fd(), b.as_mut_ptr().cast(), b.len()) };
-        if n <= 0 {
-            return;
-        }
-        buf.push_str(&String::from_utf8_lossy(&b[..n as usize]));
-    }
-}
-
-fn write_keys(master: &OwnedFd, keys: &[u8]) {
-    // SAFETY: writing a byte slice to a valid descriptor.
-    let n = unsafe { libc::write(master.as_raw_fd(), keys.as_ptr().cast(), keys.len()) };
-    assert_eq!(n as usize, keys.len());
-}
-
 /// Runs `bridge ARGS` with the pty's slave as its terminal.
 fn on_pty(args: &[&str], slave: &OwnedFd) -> std::process::Child {
     let io = || Stdio::from(slave.try_clone().unwrap());
@@ -437,14 +387,6 @@ fn wait_for(master: &OwnedFd, out: &mut String, what: &str) {
         assert!(t.elapsed() < PATIENCE, "never saw {what:?} in {out}");
         drain(master, out);
         std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn nonblocking(fd: &OwnedFd) {
-    // SAFETY: fcntl on a valid descriptor.
-    unsafe {
-        let fl = libc::fcntl(fd.as_raw_fd(), libc::F_GETFL);
-        libc::fcntl(fd.as_raw_fd(), libc::F_SETFL, fl | libc::O_NONBLOCK);
     }
 }
 

@@ -698,6 +698,10 @@ fn dynamics_loop(
             let wall = start.elapsed().as_secs_f64();
             if side.signals.flight_held() {
                 held = true;
+                // The pilot's buttons still act (a pause is ended by them);
+                // a reset asked now waits: the seat is on its way to rest.
+                let actions = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
+                ride_actions(actions, side.signals);
                 if !send_sample(out, current) {
                     return Ok(());
                 }
