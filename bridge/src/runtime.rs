@@ -648,11 +648,23 @@ struct FlightSide<'a> {
 
 /// The pilot's buttons acting on the ride (docs/design.md §13.0): pause
 /// toggles the ride's pause; park asks the loop to wash out and park; engage
-/// releases a park or a pause and asks to engage. Returns whether the pilot
-/// asked for a reset (which the caller takes through the crash path). Stop
-/// has already set the stop flag.
-fn ride_actions(actions: crate::controls::Actions, signals: &RideSignals) -> bool {
+/// releases a park or a pause and asks to engage. A control device that
+/// vanished parks the seat (washout first) until every device is back
+/// (`lost_park` remembers that it was this that parked it). Returns whether
+/// the pilot asked for a reset (which the caller takes through the crash
+/// path). Stop has already set the stop flag.
+fn ride_actions(
+    frame: &crate::controls::PilotFrame,
+    lost_park: &mut bool,
+    signals: &RideSignals,
+) -> bool {
     use crate::controls::Action;
+    let lost = frame.devices_lost > 0;
+    if lost != *lost_park {
+        *lost_park = lost;
+        signals.set_park(lost);
+    }
+    let actions = frame.actions;
     for a in actions.iter() {
         match a {
             Action::Pause => signals.set_pause(!signals.pause_wanted()),
@@ -693,6 +705,8 @@ fn dynamics_loop(
         let (mut flown, mut flight_start) = (0.0, fdm.sim_time());
         let mut flight = 0u32;
         let mut held = false;
+        // Whether a vanished control device parked the seat.
+        let mut lost_park = false;
         let mut current = fdm.sample()?;
         while !stop.load(Ordering::Relaxed) {
             let wall = start.elapsed().as_secs_f64();
@@ -700,8 +714,8 @@ fn dynamics_loop(
                 held = true;
                 // The pilot's buttons still act (a pause is ended by them);
                 // a reset asked now waits: the seat is on its way to rest.
-                let actions = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
-                ride_actions(actions, side.signals);
+                let frame = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
+                ride_actions(&frame, &mut lost_park, side.signals);
                 if !send_sample(out, current) {
                     return Ok(());
                 }
@@ -713,8 +727,8 @@ fn dynamics_loop(
                 (base_wall, base_sim) = (wall, fdm.sim_time());
             }
             while fdm.sim_time() - base_sim < wall - base_wall {
-                let actions = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
-                let reset_asked = ride_actions(actions, side.signals);
+                let frame = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
+                let reset_asked = ride_actions(&frame, &mut lost_park, side.signals);
                 let Some(s) = fdm.step()? else {
                     return Ok(());
                 };
@@ -937,4 +951,53 @@ pub fn timer_baseline(period_s: f64, duration_s: f64, rt_priority: u8) -> TimerB
             .join()
             .expect("the baseline thread does not panic")
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controls::{Action, Actions, PilotFrame};
+
+    fn frame(actions: &[Action], devices_lost: u32) -> PilotFrame {
+        let mut a = Actions::default();
+        for x in actions {
+            a.insert(*x);
+        }
+        PilotFrame {
+            actions: a,
+            devices_lost,
+            ..PilotFrame::default()
+        }
+    }
+
+    #[test]
+    fn the_pilots_buttons_set_the_rides_signals() {
+        let s = RideSignals::default();
+        let mut lost = false;
+        assert!(!ride_actions(&frame(&[Action::Pause], 0), &mut lost, &s));
+        assert!(s.pause_wanted());
+        ride_actions(&frame(&[Action::Pause], 0), &mut lost, &s);
+        assert!(!s.pause_wanted(), "pause toggles");
+        ride_actions(&frame(&[Action::Park], 0), &mut lost, &s);
+        assert!(s.park_wanted());
+        ride_actions(&frame(&[Action::Engage], 0), &mut lost, &s);
+        assert!(
+            !s.park_wanted() && s.take_engage(),
+            "engage releases the park"
+        );
+        assert!(ride_actions(&frame(&[Action::Reset], 0), &mut lost, &s));
+    }
+
+    #[test]
+    fn a_vanished_device_parks_the_seat_until_it_is_back() {
+        let s = RideSignals::default();
+        let mut lost = false;
+        ride_actions(&frame(&[], 1), &mut lost, &s);
+        assert!(s.park_wanted() && lost);
+        // Still gone: the park stands; back: released.
+        ride_actions(&frame(&[], 1), &mut lost, &s);
+        assert!(s.park_wanted());
+        ride_actions(&frame(&[], 0), &mut lost, &s);
+        assert!(!s.park_wanted() && !lost);
+    }
 }

@@ -235,10 +235,7 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
             p.properties().join(", ")
         ));
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
-    }
+    let stop = stop_on_signals()?;
     let options = RunOptions {
         cabinet,
         servo,
@@ -285,6 +282,15 @@ fn finish(
     verdict(summary, log)
 }
 
+/// The stop request: set by SIGINT and SIGTERM (the seat then parks).
+fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
+    }
+    Ok(stop)
+}
+
 /// `bridge run --source …`: the same runtime with a network receiver in
 /// JSBSim's place; `--aircraft` (optional) only chooses the motion profile.
 fn run_network(
@@ -309,10 +315,7 @@ fn run_network(
         "bridge run: source {spec} on {}, motion profile {profile}, port {} ({:?}), cueing {:?}",
         args.net.source_bind, servo.port, servo.format, args.cueing
     ));
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone()).context("installing the signal handler")?;
-    }
+    let stop = stop_on_signals()?;
     let options = RunOptions {
         cabinet,
         servo,

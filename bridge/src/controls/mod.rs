@@ -763,15 +763,15 @@ pub fn before_step(
     pilot: Option<&mut Pilot>,
     fdm: &mut Fdm,
     stop: Option<&AtomicBool>,
-) -> Result<Actions, FdmError> {
+) -> Result<PilotFrame, FdmError> {
     let Some(p) = pilot else {
-        return Ok(Actions::default());
+        return Ok(PilotFrame::default());
     };
-    let actions = p.before_step(fdm)?.actions;
-    if let (true, Some(s)) = (actions.contains(Action::Stop), stop) {
+    let frame = p.before_step(fdm)?;
+    if let (true, Some(s)) = (frame.actions.contains(Action::Stop), stop) {
         s.store(true, Ordering::Relaxed);
     }
-    Ok(actions)
+    Ok(frame)
 }
 
 impl Drop for Pilot {
