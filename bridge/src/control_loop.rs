@@ -47,7 +47,8 @@ use std::time::{Duration, Instant};
 /// deadline, s.
 pub const SPIN_S: f64 = 0.0002;
 
-/// How long after its first tick the loop keeps asking to engage before it
+/// How long after the first vehicle sample the loop keeps asking to engage
+/// (with no sample yet it waits: a network sender may start late) before it
 /// gives up and says why, s.
 pub const ENGAGE_WINDOW_S: f64 = 3.0;
 
@@ -777,7 +778,8 @@ pub struct LoopSettings {
     pub period_s: f64,
     /// Stop (and park) after this long, s.
     pub duration_s: Option<f64>,
-    /// Give up engaging after this long, s ([`ENGAGE_WINDOW_S`]).
+    /// Give up engaging this long after the first vehicle sample (none
+    /// yet: wait until a stop or the duration), s ([`ENGAGE_WINDOW_S`]).
     pub engage_window_s: f64,
 }
 
@@ -834,6 +836,9 @@ struct LoopState {
     session_over: bool,
     engage_pending: bool,
     reengage_noted: bool,
+    /// When the first vehicle sample was taken (the engage window starts
+    /// there), s.
+    first_sample_s: Option<f64>,
 }
 
 /// 1 µs bins up to 50 ms (longer samples count as overflow, the maximum
@@ -903,6 +908,7 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         session_over: false,
         engage_pending: false,
         reengage_noted: false,
+        first_sample_s: None,
     };
     let origin = clock.now_s();
     let mut k: u64 = 0;
@@ -915,6 +921,9 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         // The tick's time is taken after the feed: every sample taken was
         // stamped before it.
         let now_s = clock.now_s();
+        if st.latest.is_some() {
+            st.first_sample_s.get_or_insert(now_s);
+        }
         let shutdown = ride.stop.load(Ordering::Relaxed)
             || settings.duration_s.is_some_and(|d| now_s - origin >= d)
             || feed.ended();
@@ -927,7 +936,8 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         }
         let (target, stamp_s) = command_from_feed(controller, seat, &st, now_s);
         let ending = shutdown || st.session_over;
-        let start = start_request(seat, &mut st, ending, now_s - origin, settings);
+        let waited_s = st.first_sample_s.map_or(0.0, |t| now_s - t);
+        let start = start_request(seat, &mut st, ending, waited_s, settings);
         let (ride_op, washout) = ride_requests(&mut st, seat, feed, ride, now_s, &mut events);
         let operator = start.or(ride_op);
         let fresh = st
@@ -1015,12 +1025,14 @@ fn command_from_feed<L: LoopLink>(
 /// The operator's start: until the seat has engaged once, ask what the
 /// controller's status allows ([`Seat::start_step`]) once vehicle data has
 /// arrived; give up (with the reason) when that is a refusal or the engage
-/// window has passed. After a fault only an operator may restart.
+/// window has passed since the first sample (`since_first_s`: a network
+/// sender that starts late is waited for until a stop or the duration,
+/// docs/design.md §12.4). After a fault only an operator may restart.
 fn start_request<L: LoopLink>(
     seat: &Seat<L>,
     st: &mut LoopState,
     shutdown: bool,
-    since_start_s: f64,
+    since_first_s: f64,
     settings: &LoopSettings,
 ) -> Option<OperatorCommand> {
     if st.engaged || st.failure.is_some() || st.state != SupervisorState::Parked {
@@ -1030,7 +1042,7 @@ fn start_request<L: LoopLink>(
         st.failure = Some(EngageError::Stopped);
         return None;
     }
-    if since_start_s >= settings.engage_window_s {
+    if since_first_s >= settings.engage_window_s {
         st.failure = Some(seat.engage_failure(settings.engage_window_s));
         return None;
     }

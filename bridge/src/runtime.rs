@@ -353,6 +353,7 @@ pub fn run_from(
                 sender: source_status,
                 signals,
                 paused_by_sender: std::cell::Cell::new(false),
+                frozen_after_s: 0.5 * options.servo.feed_timeout_s,
             };
             let mut clock = clock;
             let ride = Ride {
@@ -592,10 +593,36 @@ struct ChannelFeed<'a> {
     signals: &'a RideSignals,
     /// Whether this feed asked for the pause now in force.
     paused_by_sender: std::cell::Cell<bool>,
+    /// A sender counts as frozen once packets arrive without a new sample
+    /// for this long (a duplicated datagram is not a pause; shorter than
+    /// the supervisor's stale-feed timeout, so the pause comes first), s.
+    frozen_after_s: f64,
+}
+
+impl ChannelFeed<'_> {
+    /// Asks for the ride's pause while the sender is frozen (packets
+    /// arriving, sim time standing still) and clears it when the sim time
+    /// advances again or the packets stop (then the feed is not live and
+    /// the loop parks). Called every tick, whatever the seat's state, so a
+    /// pause the sender asked for is also released by it.
+    fn follow_sender(&self) {
+        let Some(state) = self.sender() else {
+            return;
+        };
+        let frozen = state.packets_arriving
+            && !state.sim_advancing
+            && state.sample_age_s.is_finite()
+            && state.sample_age_s >= self.frozen_after_s;
+        if frozen != self.paused_by_sender.get() {
+            self.paused_by_sender.set(frozen);
+            self.signals.set_pause(frozen);
+        }
+    }
 }
 
 impl Feed for ChannelFeed<'_> {
     fn latest(&mut self, _now_s: f64) -> Option<(f64, VehicleSample)> {
+        self.follow_sender();
         let mut latest = None;
         while let Ok((stamp, v)) = self.samples.try_recv() {
             latest = Some((self.clock.time_of(stamp), v));
@@ -611,23 +638,13 @@ impl Feed for ChannelFeed<'_> {
         self.sender.as_ref().map(|s| s.sender(Instant::now()))
     }
 
-    /// A network sender is live while its packets arrive. One whose packets
-    /// arrive but whose sim time stands still (X-Plane paused, FlightGear
-    /// frozen) asks for the ride's pause (hold, then neutral) until it
-    /// advances again; one whose packets stop is not live, so the loop
-    /// washes out and parks, and re-engages once they return
-    /// (docs/design.md §10.6, §12.4).
+    /// A network sender is live while its packets arrive; one whose packets
+    /// stop is not, so the loop washes out and parks, and re-engages once
+    /// they return. One whose packets arrive but whose sim time stands
+    /// still (X-Plane paused, FlightGear frozen) pauses the ride instead
+    /// (see `follow_sender`, docs/design.md §10.6, §12.4).
     fn live(&self) -> bool {
-        let Some(state) = self.sender() else {
-            return true;
-        };
-        let frozen =
-            state.packets_arriving && !state.sim_advancing && state.sample_age_s.is_finite();
-        if frozen != self.paused_by_sender.get() {
-            self.paused_by_sender.set(frozen);
-            self.signals.set_pause(frozen);
-        }
-        state.packets_arriving
+        self.sender().is_none_or(|s| s.packets_arriving)
     }
 }
 

@@ -1,0 +1,404 @@
+//! `bridge run --source` as a ride (docs/design.md §10.6, §12.4): a real
+//! `bridge run` process fed FlightGear generic-protocol packets by this
+//! test over loopback UDP, driving the virtual controller on a pty.
+//!
+//! * The sender flies (the seat engages and runs), then repeats the same
+//!   sim time (the ride pauses: hold, then neutral), then flies again (the
+//!   seat runs again), then goes quiet (washout and park), then comes back
+//!   (the seat re-engages and runs); `--duration` ends the run parked with
+//!   exit 0. The order of those lines in `run.log` is asserted.
+//! * A sender that starts 5 s after the run (longer than the 3 s engage
+//!   window): the run waits for its first packet, then engages.
+//!
+//! Waits poll `run.log` with generous deadlines that only bound a hung
+//! test; the sender's phases follow what the log says, not fixed sleeps.
+
+use bridge::config::CabinetConfig;
+use bridge::servo::protocol::ControllerMode;
+use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
+use bridge::servo::ServoConfig;
+use serialport::{SerialPort, TTYPort};
+use std::io::{BufRead, BufReader};
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The runs are real time: one at a time on a small machine.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// The bound on any one wait (only a hung run reaches it).
+const PATIENCE: Duration = Duration::from_secs(60);
+
+/// The virtual controller on a pty, on its own thread (as tests/run.rs).
+struct Sim {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<SimController>>,
+    path: String,
+    _slave: TTYPort,
+}
+
+impl Sim {
+    fn start() -> Self {
+        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
+        master.set_timeout(Duration::from_millis(2)).unwrap();
+        let path = slave.name().expect("the pty has a path");
+        let servo = ServoConfig {
+            controller_watchdog_s: 1.0,
+            ..ServoConfig::default()
+        };
+        let model =
+            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let handle = std::thread::spawn(move || {
+            let _ = bridge::rt::make_current_thread_realtime(70);
+            let mut server = SimServer::new(master, model, FaultPlan::default());
+            server.run_notifying(&s, |_| {}).unwrap();
+            server.model().clone()
+        });
+        Self {
+            stop,
+            handle: Some(handle),
+            path,
+            _slave: slave,
+        }
+    }
+
+    fn finish(mut self) -> SimController {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.take().unwrap().join().unwrap()
+    }
+}
+
+/// What the test's sender does now.
+const FLY: u8 = 0;
+/// Packets keep coming, the sim time stands still.
+const FREEZE: u8 = 1;
+/// Nothing is sent.
+const QUIET: u8 = 2;
+/// The sender thread ends.
+const END: u8 = 3;
+
+/// A FlightGear generic-protocol sender at 60 Hz on its own thread: sim
+/// time advances with the wall clock while flying and stands still while
+/// frozen (the same line again, as a paused simulator sends it).
+struct Sender {
+    phase: Arc<AtomicU8>,
+    handle: Option<JoinHandle<u64>>,
+}
+
+impl Sender {
+    fn start(port: u16, phase: u8) -> Self {
+        let phase = Arc::new(AtomicU8::new(phase));
+        let p = phase.clone();
+        let handle = std::thread::spawn(move || {
+            let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+            let (mut sim_t, mut sent) = (0.0f64, 0u64);
+            let mut last = Instant::now();
+            loop {
+                let now = Instant::now();
+                let dt = now.duration_since(last).as_secs_f64();
+                last = now;
+                match p.load(Ordering::Relaxed) {
+                    END => break,
+                    QUIET => {}
+                    ph => {
+                        if ph == FLY {
+                            sim_t += dt;
+                        }
+                        let _ = socket.send_to(&generic(sim_t), ("127.0.0.1", port));
+                        sent += 1;
+                    }
+                }
+                std::thread::sleep(Duration::from_micros(16_667));
+            }
+            sent
+        });
+        Self {
+            phase,
+            handle: Some(handle),
+        }
+    }
+
+    fn set(&self, phase: u8) {
+        self.phase.store(phase, Ordering::Relaxed);
+    }
+
+    /// Ends the thread; the datagrams sent.
+    fn finish(mut self) -> u64 {
+        self.set(END);
+        self.handle.take().unwrap().join().unwrap()
+    }
+}
+
+/// One generic line at sim time `t` (s): a gentle roll and surge, level
+/// flight otherwise (rates deg/s, specific force ft/s²).
+fn generic(t: f64) -> Vec<u8> {
+    let p = 3.0 * (0.7 * t).sin();
+    let ax = 2.0 * (0.5 * t).sin();
+    format!("XM1,{t:.4},{p:.4},0,0,{ax:.4},0,-32.174,0,2,90,100,1000,0,0\n").into_bytes()
+}
+
+fn free_udp_port() -> u16 {
+    UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// `bridge run --source fgfs-generic:PORT` on the pty, with thresholds
+/// tolerant of this test's controller thread being starved on a loaded
+/// machine (as tests/run.rs does); its stderr collected by a thread.
+struct Run {
+    child: Child,
+    err: Arc<Mutex<String>>,
+    reader: Option<JoinHandle<()>>,
+    log: PathBuf,
+}
+
+impl Run {
+    fn spawn(port: u16, pty: &str, dir: &Path, extra: &[&str]) -> Self {
+        let cfg = dir.join("tolerant.toml");
+        std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
+        let out = dir.join("out");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
+            .args(["run", "--source", &format!("fgfs-generic:{port}")])
+            .args(["--port", pty])
+            .arg("--config")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stderr = child.stderr.take().unwrap();
+        let err = Arc::new(Mutex::new(String::new()));
+        let e = err.clone();
+        let reader = std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                let mut s = e.lock().unwrap();
+                s.push_str(&line);
+                s.push('\n');
+            }
+        });
+        let mut run = Self {
+            child,
+            err,
+            reader: Some(reader),
+            log: out.join("run.log"),
+        };
+        run.wait_stderr("listening on udp");
+        run
+    }
+
+    fn log(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    fn wait_stderr(&mut self, text: &str) {
+        let t = Instant::now();
+        while !self.err.lock().unwrap().contains(text) {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                panic!("exited {s} before {text:?}: {}", self.err.lock().unwrap());
+            }
+            assert!(
+                t.elapsed() < PATIENCE,
+                "no {text:?}: {}",
+                self.err.lock().unwrap()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Waits until `run.log` has a line containing `text` after byte
+    /// `from`; returns the byte just after that line.
+    fn wait_log(&mut self, from: usize, text: &str) -> usize {
+        let t = Instant::now();
+        loop {
+            let log = self.log();
+            if let Some(at) = find_line(&log, from, text) {
+                return at;
+            }
+            if let Some(s) = self.child.try_wait().unwrap() {
+                panic!(
+                    "exited {s} before `{text}` after byte {from} of run.log:\n{}\n{}",
+                    self.log(),
+                    self.err.lock().unwrap()
+                );
+            }
+            assert!(
+                t.elapsed() < PATIENCE,
+                "no `{text}` after byte {from} of run.log:\n{log}"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Exit code, stdout, stderr.
+    fn finish(mut self) -> (i32, String, String) {
+        let t = Instant::now();
+        let status = loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                break s;
+            }
+            if t.elapsed() > PATIENCE {
+                let _ = self.child.kill();
+                panic!("hung: {}", self.err.lock().unwrap());
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let mut out = String::new();
+        std::io::Read::read_to_string(self.child.stdout.as_mut().unwrap(), &mut out).unwrap();
+        self.reader.take().unwrap().join().unwrap();
+        let err = self.err.lock().unwrap().clone();
+        (status.code().unwrap_or(-1), out, err)
+    }
+}
+
+/// The byte after the first line of `log` past `from` that contains
+/// `text`.
+fn find_line(log: &str, from: usize, text: &str) -> Option<usize> {
+    let rest = log.get(from..)?;
+    let mut at = from;
+    for line in rest.split_inclusive('\n') {
+        at += line.len();
+        if line.ends_with('\n') && line.contains(text) {
+            return Some(at);
+        }
+    }
+    None
+}
+
+/// The state lines of `run.log` (`state X (Reason)`), in order.
+fn states(log: &str) -> Vec<&str> {
+    log.lines()
+        .filter_map(|l| l.split_once(" state ").map(|(_, s)| s.trim()))
+        .collect()
+}
+
+#[test]
+fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_udp_port();
+    let sim = Sim::start();
+    let t0 = Instant::now();
+    let mut run = Run::spawn(
+        port,
+        &sim.path,
+        dir.path(),
+        &[
+            "--duration",
+            "20",
+            "--reengage-after",
+            "1",
+            "--pause-hold",
+            "1",
+        ],
+    );
+    let sender = Sender::start(port, FLY);
+    // 1. Flying: the seat engages and runs.
+    let at = run.wait_log(0, "state Running");
+    std::thread::sleep(Duration::from_millis(1500));
+    // 2. The sim time stands still: the ride pauses, then goes to neutral.
+    sender.set(FREEZE);
+    let at = run.wait_log(at, "ride paused");
+    let at = run.wait_log(at, "state Paused");
+    let at = run.wait_log(at, "state PausedNeutral");
+    std::thread::sleep(Duration::from_millis(500));
+    // 3. Flying again: a soft start, running again.
+    sender.set(FLY);
+    let at = run.wait_log(at, "ride resumed");
+    let at = run.wait_log(at, "state Running");
+    std::thread::sleep(Duration::from_millis(1000));
+    // 4. The sender stops: washout and park.
+    sender.set(QUIET);
+    let at = run.wait_log(at, "state Washout");
+    let quiet_washout = at;
+    let at = run.wait_log(at, "state Parked");
+    std::thread::sleep(Duration::from_millis(1500));
+    // 5. It comes back: re-engaging, running.
+    sender.set(FLY);
+    let at = run.wait_log(at, "ride re-engaging after");
+    let at = run.wait_log(at, "state Running");
+    let back_s = t0.elapsed().as_secs_f64();
+    // 6. The duration ends the run: parked.
+    let (code, out, err) = run.finish();
+    let sent = sender.finish();
+    let model = sim.finish();
+    let log = std::fs::read_to_string(dir.path().join("out/run.log")).unwrap();
+    println!("sent {sent} datagrams; running again {back_s:.1} s after the start\n{out}\n{log}");
+    assert_eq!(code, 0, "{out}\n{err}\n{log}");
+    // The washout of the quiet sender was for a stale feed (the
+    // supervisor's 0.1 s timeout comes before the source's 0.5 s "packets
+    // arriving" window) or a lost one.
+    let washout = log[..quiet_washout].lines().last().unwrap();
+    assert!(
+        washout.contains("(FeedLost)") || washout.contains("(FeedStale)"),
+        "{washout}"
+    );
+    // After the last Running: the duration parks the seat, nothing else.
+    let after: Vec<&str> = states(&log[at..]);
+    assert_eq!(after, ["Parking (Shutdown)", "Parked (Shutdown)"], "{log}");
+    // A frozen sender pauses (never a washout) before its seat runs again.
+    let all = states(&log);
+    let paused = all.iter().position(|s| *s == "Paused").unwrap();
+    assert_eq!(all[paused + 1], "PausedNeutral", "{log}");
+    // The soft start from neutral (already there: it may end on its tick).
+    let next = if all[paused + 2] == "Engaging" { 3 } else { 2 };
+    assert_eq!(all[paused + next], "Running", "{log}");
+    assert!(out.contains("ended Parked"), "{out}");
+    assert!(out.contains("park confirmed by the controller"), "{out}");
+    assert!(out.contains("repeated"), "{out}");
+    assert!(
+        matches!(model.mode(), ControllerMode::Parked | ControllerMode::Idle),
+        "{:?}: {out}",
+        model.mode()
+    );
+    assert_eq!(model.faults(), 0);
+}
+
+#[test]
+fn a_sender_that_starts_after_the_engage_window_still_engages_the_seat() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_udp_port();
+    let sim = Sim::start();
+    let mut run = Run::spawn(port, &sim.path, dir.path(), &["--duration", "16"]);
+    let sender = Sender::start(port, QUIET);
+    // Longer than the engage window (3 s): nothing has come.
+    std::thread::sleep(Duration::from_secs(5));
+    assert!(
+        !run.log().contains(" state "),
+        "the seat moved with no sender:\n{}",
+        run.log()
+    );
+    sender.set(FLY);
+    let at = run.wait_log(0, "state Engaging");
+    run.wait_log(at, "state Running");
+    let (code, out, err) = run.finish();
+    let sent = sender.finish();
+    let model = sim.finish();
+    let log = std::fs::read_to_string(dir.path().join("out/run.log")).unwrap();
+    println!("sent {sent} datagrams\n{out}\n{log}");
+    assert_eq!(code, 0, "{out}\n{err}\n{log}");
+    assert_eq!(
+        states(&log),
+        [
+            "Engaging",
+            "Running",
+            "Parking (Shutdown)",
+            "Parked (Shutdown)"
+        ],
+        "{log}"
+    );
+    assert!(out.contains("park confirmed by the controller"), "{out}");
+    assert_eq!(model.faults(), 0);
+}
