@@ -84,8 +84,9 @@ const QUIET: u8 = 2;
 const END: u8 = 3;
 
 /// A FlightGear generic-protocol sender at 60 Hz on its own thread: sim
-/// time advances with the wall clock while flying and stands still while
-/// frozen (the same line again, as a paused simulator sends it).
+/// time advances with the wall clock while flying (with some datagrams
+/// duplicated) and stands still while frozen (the same line again, as a
+/// paused simulator sends it).
 struct Sender {
     phase: Arc<AtomicU8>,
     handle: Option<JoinHandle<u64>>,
@@ -110,8 +111,15 @@ impl Sender {
                         if ph == FLY {
                             sim_t += dt;
                         }
-                        let _ = socket.send_to(&generic(sim_t), ("127.0.0.1", port));
+                        let line = generic(sim_t);
+                        let _ = socket.send_to(&line, ("127.0.0.1", port));
                         sent += 1;
+                        // Every fifth datagram duplicated (as a network may):
+                        // dropped as a repeat, never a pause.
+                        if ph == FLY && sent % 5 == 0 {
+                            let _ = socket.send_to(&line, ("127.0.0.1", port));
+                            sent += 1;
+                        }
                     }
                 }
                 std::thread::sleep(Duration::from_micros(16_667));
@@ -347,7 +355,9 @@ fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat()
     // After the last Running: the duration parks the seat, nothing else.
     let after: Vec<&str> = states(&log[at..]);
     assert_eq!(after, ["Parking (Shutdown)", "Parked (Shutdown)"], "{log}");
-    // A frozen sender pauses (never a washout) before its seat runs again.
+    // Only the frozen sender paused the ride (the duplicates did not), and
+    // it paused (never a washout) before its seat ran again.
+    assert_eq!(log.matches("ride paused").count(), 1, "{log}");
     let all = states(&log);
     let paused = all.iter().position(|s| *s == "Paused").unwrap();
     assert_eq!(all[paused + 1], "PausedNeutral", "{log}");
