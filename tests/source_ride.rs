@@ -328,8 +328,7 @@ fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat()
     std::thread::sleep(Duration::from_millis(1000));
     // 4. The sender stops: washout and park.
     sender.set(QUIET);
-    let at = run.wait_log(at, "state Washout");
-    let quiet_washout = at;
+    let quiet_from = at;
     let at = run.wait_log(at, "state Parked");
     std::thread::sleep(Duration::from_millis(1500));
     // 5. It comes back: re-engaging, running.
@@ -347,10 +346,10 @@ fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat()
     // The washout of the quiet sender was for a stale feed (the
     // supervisor's 0.1 s timeout comes before the source's 0.5 s "packets
     // arriving" window) or a lost one.
-    let washout = log[..quiet_washout].lines().last().unwrap();
+    let quiet = states(&log[quiet_from..]);
     assert!(
-        washout.contains("(FeedLost)") || washout.contains("(FeedStale)"),
-        "{washout}"
+        quiet[0] == "Washout (FeedStale)" || quiet[0] == "Washout (FeedLost)",
+        "{log}"
     );
     // After the last Running: the duration parks the seat, nothing else.
     let after: Vec<&str> = states(&log[at..]);

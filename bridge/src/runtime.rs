@@ -593,9 +593,10 @@ struct ChannelFeed<'a> {
     signals: &'a RideSignals,
     /// Whether this feed asked for the pause now in force.
     paused_by_sender: std::cell::Cell<bool>,
-    /// A sender counts as frozen once packets arrive without a new sample
-    /// for this long (a duplicated datagram is not a pause; shorter than
-    /// the supervisor's stale-feed timeout, so the pause comes first), s.
+    /// A sender counts as frozen once repeated packets have kept arriving
+    /// this long after the last new sample (a duplicated datagram is not a
+    /// pause; shorter than the supervisor's stale-feed timeout, so the
+    /// pause comes first), s.
     frozen_after_s: f64,
 }
 
@@ -609,10 +610,13 @@ impl ChannelFeed<'_> {
         let Some(state) = self.sender() else {
             return;
         };
+        // Repeats kept arriving for `frozen_after_s` past the last new
+        // sample: a duplicate just after a sample is not a pause, nor is a
+        // sender that stops after one (that is the stale-feed path).
         let frozen = state.packets_arriving
             && !state.sim_advancing
             && state.sample_age_s.is_finite()
-            && state.sample_age_s >= self.frozen_after_s;
+            && state.sample_age_s - state.packet_age_s >= self.frozen_after_s;
         if frozen != self.paused_by_sender.get() {
             self.paused_by_sender.set(frozen);
             self.signals.set_pause(frozen);
