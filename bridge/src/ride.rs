@@ -19,7 +19,7 @@ use crate::config::ConfigError;
 use crate::fdm::{Fdm, VehicleSample, FT_TO_M};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicU8, Ordering};
 
 /// Why the flight counts as crashed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -286,9 +286,32 @@ pub struct RideSignals {
     crash_kind: AtomicU8,
     resets: AtomicU32,
     flight_hold: AtomicBool,
+    /// The pilot's elevator, aileron, rudder and throttle as last sent to
+    /// JSBSim (`f64` bits), for the status line.
+    controls: [AtomicU64; 4],
+    has_controls: AtomicBool,
 }
 
 impl RideSignals {
+    /// Publishes the pilot's controls as sent to JSBSim: elevator, aileron,
+    /// rudder in [−1, 1], throttle in [0, 1] (the dynamics thread, each
+    /// step).
+    pub fn set_controls(&self, c: [f64; 4]) {
+        for (slot, v) in self.controls.iter().zip(c) {
+            slot.store(v.to_bits(), Ordering::Relaxed);
+        }
+        self.has_controls.store(true, Ordering::Relaxed);
+    }
+
+    /// The pilot's controls last published, if there is a pilot.
+    pub fn controls(&self) -> Option<[f64; 4]> {
+        self.has_controls.load(Ordering::Relaxed).then(|| {
+            self.controls
+                .each_ref()
+                .map(|a| f64::from_bits(a.load(Ordering::Relaxed)))
+        })
+    }
+
     /// The operator's pause: while set, the seat holds, then rests at
     /// neutral, and the flight is frozen; clearing it resumes.
     pub fn set_pause(&self, on: bool) {
@@ -363,6 +386,14 @@ impl RideSignals {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_pilots_controls_reach_the_status_through_the_signals() {
+        let s = super::RideSignals::default();
+        assert_eq!(s.controls(), None, "no pilot, no controls");
+        s.set_controls([-0.25, 0.5, 0.0, 1.0]);
+        assert_eq!(s.controls(), Some([-0.25, 0.5, 0.0, 1.0]));
+    }
+
     use super::*;
 
     fn flying() -> CrashProbe {

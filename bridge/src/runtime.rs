@@ -750,6 +750,11 @@ fn dynamics_loop(
             while fdm.sim_time() - base_sim < wall - base_wall {
                 let frame = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
                 let reset_asked = ride_actions(&frame, &mut lost_park, side.signals);
+                if pilot.is_some() {
+                    let c = frame.controls;
+                    side.signals
+                        .set_controls([c.elevator, c.aileron, c.rudder, c.throttle]);
+                }
                 let Some(s) = fdm.step()? else {
                     return Ok(());
                 };

@@ -10,7 +10,7 @@ use bridge::controls::config::ControlsConfig;
 use bridge::controls::{PilotNote, PilotOptions, PilotPlan, SourceSpec};
 use bridge::fdm::{default_root, Fdm, FdmOptions};
 use bridge::flight::{load, FlyOptions};
-use bridge::ride::RideConfig;
+use bridge::ride::{RideConfig, RideSignals};
 use bridge::runtime::{
     run_from, run_with_pilot, Producer, RideOptions, RunEvent, RunOptions, RunSummary,
 };
@@ -251,7 +251,7 @@ pub fn run_cabinet(args: RunArgs) -> anyhow::Result<()> {
                 eprintln!("{:9.3} s  controls: {}", n.t_s, n.text);
             }
         }
-        on_event(e, tty, &mut log)
+        on_event(e, tty, &mut log, &options.ride.signals)
     })?;
     while let Ok(n) = notes.try_recv() {
         log.line(&format!("{:9.3} s  controls: {}", n.t_s, n.text));
@@ -325,7 +325,7 @@ fn run_network(
     };
     let tty = std::io::stderr().is_terminal();
     let (summary, report) = run_from(Producer::Network(receiver), &options, link, stop, |e| {
-        on_event(e, tty, &mut log)
+        on_event(e, tty, &mut log, &options.ride.signals)
     })?;
     let extra = report
         .map(|r| super::record::report_lines(&r))
@@ -450,7 +450,7 @@ fn load_flight(args: &RunArgs) -> anyhow::Result<(Fdm, String)> {
 
 /// A state change to the log (and the terminal when it is not a live status
 /// line); the status to the live line.
-fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
+fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog, signals: &RideSignals) {
     match e {
         RunEvent::State { t_s, state, reason } => {
             let why = reason.map(|r| format!(" ({r:?})")).unwrap_or_default();
@@ -467,13 +467,14 @@ fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
             }
         }
         RunEvent::Status(s) if tty => eprint!(
-            "\r{:8.1} s  sim {:7.1} s  {:<13} seat {:5.1}/{:5.1} mm {:6.1}°  jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
+            "\r{:8.1} s  sim {:7.1} s  {:<13} seat {:5.1}/{:5.1} mm {:6.1}°{}  jitter {:6.0} µs  missed {:3}  link errors {:3}  unacked {:2}  faults {:#06x} ",
             s.t_s,
             s.sim_t_s,
             format!("{:?}", s.state),
             s.pose[0] * 1e3,
             s.pose[1] * 1e3,
             s.pose[2].to_degrees(),
+            controls_text(signals.controls()),
             s.jitter_max_s * 1e6,
             s.missed_deadlines,
             s.link_errors,
@@ -482,6 +483,13 @@ fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog) {
         ),
         RunEvent::Status(_) => {}
     }
+}
+
+/// The pilot's controls for the status line (empty without a pilot).
+fn controls_text(c: Option<[f64; 4]>) -> String {
+    c.map_or(String::new(), |[e, a, r, t]| {
+        format!("  stick {e:+.2}/{a:+.2} rudder {r:+.2} throttle {t:.2}")
+    })
 }
 
 /// A ride event in words (for run.log and the terminal).
@@ -659,4 +667,16 @@ fn verdict(s: &RunSummary, log: &mut SessionLog) -> anyhow::Result<()> {
         anyhow::bail!("the run ended in a fault ({reason}); {parked}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_status_line_shows_the_pilots_controls() {
+        assert_eq!(super::controls_text(None), "");
+        assert_eq!(
+            super::controls_text(Some([-0.25, 0.5, 0.0, 1.0])),
+            "  stick -0.25/+0.50 rudder +0.00 throttle 1.00"
+        );
+    }
 }
