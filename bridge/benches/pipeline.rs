@@ -26,6 +26,15 @@
 //! * Latency from a vehicle sample entering the channel to its motor command
 //!   leaving the cueing thread: printed after the criterion groups as median,
 //!   p99 and max over a whole flight.
+//! * `paired/fly_over_bare`: the target's ratio, measured so that the
+//!   machine's drift cannot decide it. Criterion runs its cases one after
+//!   the other, and on a shared virtual machine the speed of the same work
+//!   drifts by ±20 % from one minute to the next (two runs of this bench
+//!   back to back put `bare_jsbsim` first below and then above
+//!   `bridge_fly_roma`). Here one bare flight and one `bridge fly` alternate,
+//!   `XMOTION_PAIRS` times (default 21), and the median of the per-pair
+//!   ratios is printed beside both medians. That line is the one the 1.10
+//!   target is read from.
 
 use bridge::config::CabinetConfig;
 use bridge::controller::Controller;
@@ -171,6 +180,57 @@ fn latency(samples: &[VehicleSample]) {
     );
 }
 
+/// The target's ratio: bare flights and `bridge fly` flights alternate, and
+/// the median of the per-pair ratios is printed (see the module docs).
+fn paired() {
+    let pairs: usize = std::env::var("XMOTION_PAIRS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(21);
+    // `cargo test --benches` runs every bench once as a smoke test.
+    let pairs = if std::env::args().any(|a| a == "--test") {
+        1
+    } else {
+        pairs
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let opts = FlyOptions::new(script(), dir.path());
+    let popts = PipelineOptions {
+        fly: opts.clone(),
+        cabinet: CabinetConfig::default(),
+        algorithms: vec![Algorithm::Roma],
+    };
+    let seconds = |f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        f();
+        t.elapsed().as_secs_f64()
+    };
+    let (mut bare, mut fly, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..pairs {
+        let b = seconds(&mut || {
+            let (mut fdm, _) = load(&opts).unwrap();
+            std::hint::black_box(step_to_end(&mut fdm).unwrap());
+        });
+        let f = seconds(&mut || {
+            std::hint::black_box(run(&popts, |_| {}).unwrap().ticks.len());
+        });
+        bare.push(b);
+        fly.push(f);
+        ratio.push(f / b);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "paired/fly_over_bare: {pairs} pairs, bare median {:.1} ms, fly median {:.1} ms, \
+         median of per-pair ratios {:.3}",
+        median(&mut bare) * 1e3,
+        median(&mut fly) * 1e3,
+        median(&mut ratio)
+    );
+}
+
 fn main() {
     let samples = samples();
     let inputs: Vec<MotionInput> = samples.iter().map(motion_input).collect();
@@ -178,5 +238,6 @@ fn main() {
     flight(&mut c);
     tick(&mut c, &inputs);
     latency(&samples);
+    paired();
     c.final_summary();
 }
