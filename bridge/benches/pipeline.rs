@@ -6,7 +6,8 @@
 //!   `bridge fly`).
 //! * `flight/bridge_fly_roma`: the whole headless `bridge fly` with ROMA:
 //!   three threads, resampling, cueing, kinematics, limiter, both CSVs.
-//!   The ratio to `bare_jsbsim` is the pipeline's overhead (target < 1.10).
+//!   The ratio to `bare_jsbsim` is the pipeline's overhead (target ≤ 1.10;
+//!   read it from `paired/fly_over_bare` below, not from these medians).
 //!   It can only be met when the cueing and output threads get a core of
 //!   their own. In instructions (callgrind on `examples/flight_cost.rs`,
 //!   c172x_turns, one flight): bare JSBSim 2.10 G, this flight 2.60 G
