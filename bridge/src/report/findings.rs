@@ -65,9 +65,26 @@ pub(crate) fn findings(report: &Report) -> Vec<String> {
                 Some(c) => format!("ROMA {r:.3} m/s², CLWF {c:.3}, still seat {st:.3}"),
                 None => format!("ROMA {r:.3} m/s², still seat {st:.3}"),
             };
+            // The onset target (docs/design.md §6): ROMA below the still
+            // seat wherever the oracle MPC is; where even the oracle is not,
+            // the seat cannot be, and the report says so.
+            let oracle = seg
+                .seat(ORACLE_SEAT)
+                .map(|o| pick(&o.onset_rms_error_demand_mps2, i));
+            let verdict = match oracle {
+                Some(o) if !below(o, st) => format!(
+                    " Even {}'s error ({o:.3}) is not below the still seat's: this seat cannot beat the still seat's onset error in this segment.",
+                    ORACLE_SEAT.to_uppercase()
+                ),
+                Some(o) if !below(r, st) => format!(
+                    " {}'s error ({o:.3}) is below the still seat's: the onset target is missed here.",
+                    ORACLE_SEAT.to_uppercase()
+                ),
+                _ => String::new(),
+            };
             out.push(if worse.is_empty() {
                 format!(
-                    "Segment \"{}\", onset {axis}: ROMA's error is below {} ({numbers}).",
+                    "Segment \"{}\", onset {axis}: ROMA's error is below {} ({numbers}).{verdict}",
                     seg.name,
                     if c.is_some() {
                         "CLWF's and the still seat's"
@@ -77,7 +94,7 @@ pub(crate) fn findings(report: &Report) -> Vec<String> {
                 )
             } else {
                 format!(
-                    "ROMA no better than {} in segment \"{}\", onset {axis} ({numbers}).",
+                    "ROMA no better than {} in segment \"{}\", onset {axis} ({numbers}).{verdict}",
                     worse.join(" or "),
                     seg.name
                 )

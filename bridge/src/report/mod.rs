@@ -760,6 +760,42 @@ mod tests {
             r.findings
         );
         assert!(r.findings.iter().any(|f| f.contains("no bound violations")));
+        // With an oracle seat, the onset line says whether the seat could
+        // have beaten the still seat: an oracle no better than it cannot.
+        let mut r = r;
+        let as_oracle = |r: &mut Report, from: &str| {
+            for seg in std::iter::once(&mut r.whole_flight).chain(r.segments.iter_mut()) {
+                for s in &mut seg.seats {
+                    if s.seat == from {
+                        s.seat = "mpc-oracle".into();
+                    }
+                }
+            }
+        };
+        as_oracle(&mut r, "clwf");
+        let f = findings::findings(&r);
+        let line = f
+            .iter()
+            .find(|f| f.contains("segment \"only\", onset x"))
+            .expect("an onset line for x");
+        assert!(
+            line.contains("this seat cannot beat the still seat's onset error"),
+            "{line}"
+        );
+        // An oracle below the still seat while ROMA is not: a missed target.
+        for seg in &mut r.segments {
+            for s in &mut seg.seats {
+                if s.seat == "mpc-oracle" {
+                    s.onset_rms_error_demand_mps2.x = 0.0;
+                }
+            }
+        }
+        let f = findings::findings(&r);
+        let line = f
+            .iter()
+            .find(|f| f.contains("segment \"only\", onset x"))
+            .expect("an onset line for x");
+        assert!(line.contains("the onset target is missed here"), "{line}");
     }
 
     fn demand_sq(n: usize, i: usize) -> f64 {
