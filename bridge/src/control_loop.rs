@@ -459,6 +459,13 @@ impl<L: LoopLink> Seat<L> {
         self.supervisor.set_pause_hold(hold_s);
     }
 
+    /// Whether the washout after a stale or lost feed holds the seat at
+    /// neutral with the drives on (`ride.feed_lost = "hold"`) instead of
+    /// parking ([`Supervisor::set_hold_after_feed_washout`]).
+    pub fn set_hold_after_feed_washout(&mut self, on: bool) {
+        self.supervisor.set_hold_after_feed_washout(on);
+    }
+
     /// The link.
     pub fn link(&self) -> &L {
         &self.link
@@ -694,6 +701,19 @@ pub enum RideNote {
     Reengaging(Option<StopReason>),
     /// The session's time is up: washout, park, end.
     SessionEnd,
+    /// A network sender stopped sending: no datagram at all for this long,
+    /// s (said once per silence, whichever of the stale-feed washout and
+    /// the lost feed comes first; docs/design.md §12.4).
+    SenderStopped(f64),
+    /// The sender that stopped is sending again.
+    SenderBack,
+    /// Washed out to neutral after a stale or lost feed, the seat holds
+    /// there with the drives on (`ride.feed_lost = "hold"`) until the feed
+    /// is back.
+    FeedHold,
+    /// The feed is back after a hold: the soft start from neutral, then
+    /// running.
+    FeedBack,
 }
 
 /// The live status line's numbers.
@@ -839,6 +859,14 @@ struct LoopState {
     /// When the first vehicle sample was taken (the engage window starts
     /// there), s.
     first_sample_s: Option<f64>,
+    /// The seat rests at neutral, drives on, because a stale or lost feed
+    /// washed it out (`ride.feed_lost = "hold"`), not for a pause.
+    feed_hold: bool,
+    /// Since when the feed has been live on every tick (a fresh, finite
+    /// sample from a live source), s.
+    live_since: Option<f64>,
+    /// A network sender's silence has been reported (and not its return).
+    sender_gone: bool,
 }
 
 /// 1 µs bins up to 50 ms (longer samples count as overflow, the maximum
@@ -909,6 +937,9 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         engage_pending: false,
         reengage_noted: false,
         first_sample_s: None,
+        feed_hold: false,
+        live_since: None,
+        sender_gone: false,
     };
     let origin = clock.now_s();
     let mut k: u64 = 0;
@@ -947,6 +978,10 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         if fresh.is_some() {
             st.consumed_stamp = fresh;
         }
+        let feed_washout_asked = matches!(
+            washout,
+            Some(StopReason::FeedLost | StopReason::FeedStale)
+        );
         let request = Request {
             shutdown,
             operator,
@@ -964,6 +999,26 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         }
         if out.state == SupervisorState::Engaging {
             st.engage_pending = false;
+        }
+        let feed_reason = matches!(
+            out.reason,
+            Some(StopReason::FeedStale | StopReason::FeedLost)
+        );
+        if out.state == SupervisorState::PausedNeutral
+            && !st.feed_hold
+            && feed_reason
+            && (before == SupervisorState::Washout || feed_washout_asked)
+        {
+            // Washed out for a feed that went away, and holding at neutral
+            // (from a pause at neutral the washout can end on its first
+            // tick).
+            st.feed_hold = true;
+            events(RunEvent::Ride {
+                t_s: now_s,
+                note: RideNote::FeedHold,
+            });
+        } else if out.state != SupervisorState::PausedNeutral {
+            st.feed_hold = false;
         }
         k += 1;
         if let Some(end) = loop_end(&mut st, seat, &out, ending, now_s, settings.period_s) {
@@ -1083,6 +1138,18 @@ fn ride_requests<L: LoopLink, F: Feed>(
         note(RideNote::FlightReset);
     }
     st.engage_pending |= sig.take_engage();
+    let timeout_s = seat.supervisor().config().feed_timeout_s;
+    // Live this tick: a live source and a fresh, finite sample.
+    let live_now = feed.live()
+        && st
+            .latest
+            .is_some_and(|(stamp, v)| v.is_finite() && now_s - stamp <= timeout_s);
+    st.live_since = if live_now {
+        Some(st.live_since.unwrap_or(now_s))
+    } else {
+        None
+    };
+    follow_sender_silence(st, feed, timeout_s, &mut note);
     let state = seat.supervisor().state();
     if state != S::Parked {
         st.parked_since = None;
@@ -1114,9 +1181,26 @@ fn ride_requests<L: LoopLink, F: Feed>(
             if sig.park_wanted() {
                 op = Some(OperatorCommand::Park);
                 note(RideNote::ParkAsked);
+            } else if st.feed_hold {
+                // Resume once the feed has stayed live for two stale-feed
+                // timeouts (so one stray datagram does not start the seat
+                // only for it to wash out again).
+                let back = st.live_since.is_some_and(|t| now_s - t >= 2.0 * timeout_s);
+                if back && !sig.pause_wanted() {
+                    op = Some(OperatorCommand::Resume);
+                    note(RideNote::FeedBack);
+                }
             } else if !sig.pause_wanted() {
-                op = Some(OperatorCommand::Resume);
-                note(RideNote::Resumed);
+                if live_now {
+                    op = Some(OperatorCommand::Resume);
+                    note(RideNote::Resumed);
+                } else {
+                    // The pause ends on a feed that is gone (a frozen
+                    // sender that then stopped): no soft start into a
+                    // stale feed, the lost feed's washout straight away.
+                    washout = Some(StopReason::FeedLost);
+                    note(RideNote::FeedLost);
+                }
             }
         }
         S::Parked => {
@@ -1139,6 +1223,33 @@ fn ride_requests<L: LoopLink, F: Feed>(
         _ => {}
     }
     (op, washout)
+}
+
+/// Says once when a network sender stops sending (no datagram at all for
+/// longer than the stale-feed timeout `timeout_s`, whichever of the
+/// stale-feed washout and the lost feed comes first) and once when it is
+/// back; before the first engage it only keeps track.
+fn follow_sender_silence<F: Feed>(
+    st: &mut LoopState,
+    feed: &F,
+    timeout_s: f64,
+    note: &mut impl FnMut(RideNote),
+) {
+    let Some(s) = feed.sender() else {
+        return;
+    };
+    let silent = s.packet_age_s.is_finite() && s.packet_age_s > timeout_s;
+    if silent && !st.sender_gone {
+        st.sender_gone = true;
+        if st.engaged {
+            note(RideNote::SenderStopped(s.packet_age_s));
+        }
+    } else if !silent && s.packet_age_s.is_finite() && st.sender_gone {
+        st.sender_gone = false;
+        if st.engaged {
+            note(RideNote::SenderBack);
+        }
+    }
 }
 
 /// State changes (at once) and the status (every 0.25 s) to the caller.

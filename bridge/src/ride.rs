@@ -101,6 +101,45 @@ pub struct RideConfig {
     /// After a start or a reset, how long the checks wait for the initial
     /// conditions to settle on the gear, s, in [0, 10]. Default 1.
     pub settle_s: f64,
+    /// What the seat does while a network sender is away (its feed stale or
+    /// lost) after the washout to neutral: `park` (default) or `hold`
+    /// (docs/design.md §10.6).
+    pub feed_lost: FeedLostPolicy,
+}
+
+/// What the seat does after a lost or stale feed has washed it out to
+/// neutral (the `ride.feed_lost` setting, docs/design.md §10.6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FeedLostPolicy {
+    /// Park (drives idle) and re-engage with the soft start once the feed
+    /// has been live for [`RideConfig::reengage_after_s`]. The default: a
+    /// sender may be gone for good, and an unattended seat should not sit
+    /// powered for it.
+    #[default]
+    Park,
+    /// Stay engaged at neutral (drives powered, the supervisor's
+    /// `PausedNeutral`) and resume with the soft start once new samples
+    /// keep arriving.
+    Hold,
+}
+
+impl FeedLostPolicy {
+    /// The values `ride.feed_lost` accepts.
+    pub const NAMES: [&'static str; 2] = ["park", "hold"];
+}
+
+impl<'de> Deserialize<'de> for FeedLostPolicy {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "park" => Ok(Self::Park),
+            "hold" => Ok(Self::Hold),
+            _ => Err(serde::de::Error::custom(format!(
+                "ride.feed_lost = {s:?}: must be one of \"park\", \"hold\""
+            ))),
+        }
+    }
 }
 
 impl Default for RideConfig {
@@ -114,6 +153,7 @@ impl Default for RideConfig {
             max_ground_pitch_rad: 0.524,
             max_specific_force_mps2: 147.0,
             settle_s: 1.0,
+            feed_lost: FeedLostPolicy::Park,
         }
     }
 }
@@ -281,6 +321,9 @@ pub fn crash_check(cfg: &RideConfig, p: &CrashProbe) -> Option<CrashKind> {
 pub struct RideSignals {
     pause: AtomicBool,
     park: AtomicBool,
+    /// A park for a vanished control device, apart from the operator's, so
+    /// that releasing one never releases the other.
+    device_park: AtomicBool,
     engage: AtomicBool,
     crashes: AtomicU32,
     crash_kind: AtomicU8,
@@ -329,9 +372,17 @@ impl RideSignals {
         self.park.store(on, Ordering::Relaxed);
     }
 
-    /// Whether a park is asked for.
+    /// Whether a park is asked for (by the operator or for a lost control
+    /// device).
     pub fn park_wanted(&self) -> bool {
-        self.park.load(Ordering::Relaxed)
+        self.park.load(Ordering::Relaxed) || self.device_park.load(Ordering::Relaxed)
+    }
+
+    /// The park for a vanished control device: while set the seat parks and
+    /// stays parked; clearing it releases only this park, never the
+    /// operator's ([`RideSignals::set_park`]).
+    pub fn set_device_park(&self, on: bool) {
+        self.device_park.store(on, Ordering::Relaxed);
     }
 
     /// The operator's engage: re-engages a parked seat once, whatever
@@ -517,5 +568,34 @@ mod tests {
         s.request_engage();
         assert!(s.take_engage());
         assert!(!s.take_engage());
+    }
+
+    #[test]
+    fn the_device_park_and_the_operators_park_release_separately() {
+        let s = RideSignals::default();
+        s.set_device_park(true);
+        s.set_park(true);
+        s.set_device_park(false);
+        assert!(s.park_wanted(), "the operator's park stands");
+        s.set_park(false);
+        assert!(!s.park_wanted());
+        s.set_device_park(true);
+        s.set_park(false);
+        assert!(s.park_wanted(), "the device park stands");
+    }
+
+    #[test]
+    fn feed_lost_takes_park_or_hold_and_names_the_field_otherwise() {
+        let p = Path::new("cab.toml");
+        assert_eq!(RideConfig::default().feed_lost, FeedLostPolicy::Park);
+        let hold = RideConfig::from_toml("[ride]\nfeed_lost = \"hold\"\n", p).unwrap();
+        assert_eq!(hold.feed_lost, FeedLostPolicy::Hold);
+        let e = RideConfig::from_toml("[ride]\nfeed_lost = \"hover\"\n", p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("ride.feed_lost") && e.contains("\"park\", \"hold\"") && e.contains("hover"),
+            "{e}"
+        );
     }
 }

@@ -45,14 +45,16 @@ use crate::control_loop::{
 use crate::controller::Controller;
 use crate::controls::Pilot;
 use crate::fdm::{Fdm, FdmError, VehicleSample};
-use crate::ride::{crash_check, CrashKind, CrashProbe, RideConfig, RideSignals};
+use crate::ride::{crash_check, CrashKind, CrashProbe, FeedLostPolicy, RideConfig, RideSignals};
 use crate::rt;
 use crate::servo::link::{LinkHealth, LinkStats, ServoCommand, ServoLink};
 use crate::servo::protocol::ControllerMode;
 use crate::servo::supervisor::{StopReason, SupervisorState};
 use crate::servo::ServoConfig;
 use crate::session_log::{Position, SessionLog};
-use crate::source::receiver::{Receiver as NetReceiver, ReceiverReport, SenderState, SourceStatus};
+use crate::source::receiver::{
+    FrozenSender, Receiver as NetReceiver, ReceiverReport, SenderState, SourceStatus,
+};
 use crate::timing::{summary as hist_summary, DurationHistogram};
 use crate::visual::{open_socket, run_sender, VisualProbe, VisualSlot, VISUAL_RATE_HZ};
 use crossbeam_channel::{bounded, Receiver, Sender, TryRecvError};
@@ -309,6 +311,7 @@ pub fn run_from(
         },
     )?;
     seat.set_pause_hold(ride_opts.config.pause_hold_s);
+    seat.set_hold_after_feed_washout(ride_opts.config.feed_lost == FeedLostPolicy::Hold);
 
     std::thread::scope(|scope| -> Result<RunOutcome, RuntimeError> {
         let dyn_stop = stop.clone();
@@ -356,8 +359,7 @@ pub fn run_from(
                 clock,
                 sender: source_status,
                 signals,
-                paused_by_sender: std::cell::Cell::new(false),
-                frozen_after_s: 0.5 * options.servo.feed_timeout_s,
+                frozen: FrozenSender::new(0.5 * options.servo.feed_timeout_s),
             };
             let mut clock = clock;
             let ride = Ride {
@@ -595,35 +597,20 @@ struct ChannelFeed<'a> {
     sender: Option<Arc<SourceStatus>>,
     /// The ride's signals (a frozen sender asks for its pause).
     signals: &'a RideSignals,
-    /// Whether this feed asked for the pause now in force.
-    paused_by_sender: std::cell::Cell<bool>,
-    /// A sender counts as frozen once repeated packets have kept arriving
-    /// this long after the last new sample (a duplicated datagram is not a
-    /// pause; shorter than the supervisor's stale-feed timeout, so the
-    /// pause comes first), s.
-    frozen_after_s: f64,
+    /// A frozen sender's pause (half the stale-feed timeout after its last
+    /// new sample, so the pause comes before the stale-feed washout).
+    frozen: FrozenSender,
 }
 
 impl ChannelFeed<'_> {
-    /// Asks for the ride's pause while the sender is frozen (packets
-    /// arriving, sim time standing still) and clears it when the sim time
-    /// advances again or the packets stop (then the feed is not live and
-    /// the loop parks). Called every tick, whatever the seat's state, so a
-    /// pause the sender asked for is also released by it.
-    fn follow_sender(&self) {
-        let Some(state) = self.sender() else {
-            return;
-        };
-        // Repeats kept arriving for `frozen_after_s` past the last new
-        // sample: a duplicate just after a sample is not a pause, nor is a
-        // sender that stops after one (that is the stale-feed path).
-        let frozen = state.packets_arriving
-            && !state.sim_advancing
-            && state.sample_age_s.is_finite()
-            && state.sample_age_s - state.packet_age_s >= self.frozen_after_s;
-        if frozen != self.paused_by_sender.get() {
-            self.paused_by_sender.set(frozen);
-            self.signals.set_pause(frozen);
+    /// Asks for the ride's pause while the sender is frozen and clears it
+    /// when the sim time advances again or the packets stop (then the feed
+    /// is not live and the loop washes out: §10.6). Called every tick,
+    /// whatever the seat's state, so a pause the sender asked for is also
+    /// released by it.
+    fn follow_sender(&mut self) {
+        if let Some(state) = self.sender() {
+            self.frozen.follow(state, self.signals);
         }
     }
 }
@@ -683,7 +670,9 @@ fn ride_actions(
     let lost = frame.devices_lost > 0;
     if lost != *lost_park {
         *lost_park = lost;
-        signals.set_park(lost);
+        // Its own park: a device coming back releases only this one, not a
+        // park the operator asked for meanwhile.
+        signals.set_device_park(lost);
     }
     let actions = frame.actions;
     for a in actions.iter() {
@@ -733,10 +722,21 @@ fn dynamics_loop(
             let wall = start.elapsed().as_secs_f64();
             if side.signals.flight_held() {
                 held = true;
-                // The pilot's buttons still act (a pause is ended by them);
-                // a reset asked now waits: the seat is on its way to rest.
+                // The pilot's buttons still act (a pause is ended by them).
+                // A reset asked now resets the frozen flight at once and
+                // takes the crash's path: a paused seat washes out and
+                // parks, and re-engages on the reset flight once the pause
+                // is released; a seat already parking just gets the fresh
+                // initial conditions.
                 let frame = crate::controls::before_step(pilot.as_mut(), fdm, Some(stop))?;
-                ride_actions(&frame, &mut lost_park, side.signals);
+                if ride_actions(&frame, &mut lost_park, side.signals) {
+                    let t = fdm.sim_time();
+                    side.signals.report_crash(CrashKind::PilotReset);
+                    flown += t - flight_start;
+                    current = reset_flight(fdm, &side, probe.as_ref())?;
+                    flight += 1;
+                    flight_start = fdm.sim_time();
+                }
                 if !send_sample(out, current) {
                     return Ok(());
                 }
@@ -769,18 +769,9 @@ fn dynamics_loop(
                     // before the loop has parked and re-engaged the seat.
                     side.signals.report_crash(kind);
                     flown += t - flight_start;
-                    current = fdm.reset()?;
-                    if side.ready_to_fly {
-                        // The initial conditions have the engines off again.
-                        crate::controls::aircraft::ready_to_fly(fdm)?;
-                        current = fdm.sample()?;
-                    }
+                    current = reset_flight(fdm, &side, probe.as_ref())?;
                     flight += 1;
                     flight_start = fdm.sim_time();
-                    side.signals.report_reset();
-                    if let (Some(slot), Some(p)) = (side.visual, &probe) {
-                        slot.put(p.packet(fdm));
-                    }
                     break;
                 }
                 if let (Some(slot), Some(p)) = (side.visual, &probe) {
@@ -809,6 +800,27 @@ fn dynamics_loop(
         }
     }
     result
+}
+
+/// Resets JSBSim to its initial conditions after a crash (or the pilot's
+/// reset), ready to fly again when asked, reports the reset and shows it to
+/// the visual; returns the reset flight's sample.
+fn reset_flight(
+    fdm: &mut Fdm,
+    side: &FlightSide<'_>,
+    probe: Option<&VisualProbe>,
+) -> Result<VehicleSample, FdmError> {
+    let mut current = fdm.reset()?;
+    if side.ready_to_fly {
+        // The initial conditions have the engines off again.
+        crate::controls::aircraft::ready_to_fly(fdm)?;
+        current = fdm.sample()?;
+    }
+    side.signals.report_reset();
+    if let (Some(slot), Some(p)) = (side.visual, probe) {
+        slot.put(p.packet(fdm));
+    }
+    Ok(current)
 }
 
 /// Hands a sample to the control loop stamped now; false once the loop has
@@ -1025,5 +1037,23 @@ mod tests {
         assert!(s.park_wanted());
         ride_actions(&frame(&[], 0), &mut lost, &s);
         assert!(!s.park_wanted() && !lost);
+    }
+
+    #[test]
+    fn a_device_coming_back_does_not_release_the_operators_park() {
+        let s = RideSignals::default();
+        let mut lost = false;
+        ride_actions(&frame(&[], 1), &mut lost, &s);
+        // The operator parks (another device, a key) while one is gone.
+        ride_actions(&frame(&[Action::Park], 1), &mut lost, &s);
+        ride_actions(&frame(&[], 0), &mut lost, &s);
+        assert!(!lost);
+        assert!(s.park_wanted(), "the operator's park stands");
+        ride_actions(&frame(&[Action::Engage], 0), &mut lost, &s);
+        assert!(!s.park_wanted());
+        // Engage does not release a device park.
+        ride_actions(&frame(&[], 1), &mut lost, &s);
+        ride_actions(&frame(&[Action::Engage], 1), &mut lost, &s);
+        assert!(s.park_wanted(), "still a device missing");
     }
 }

@@ -108,6 +108,21 @@ pub struct RunArgs {
     /// before it re-engages, s (overrides ride.reengage_after_s).
     #[arg(long)]
     pub reengage_after: Option<f64>,
+
+    /// What the seat does while the feed is away (a network sender
+    /// stopped), after the washout to neutral: park (drives idle) or hold
+    /// (engaged at neutral); overrides ride.feed_lost.
+    #[arg(long, value_enum)]
+    pub feed_lost: Option<FeedLostChoice>,
+}
+
+/// `--feed-lost` on the command line (`ride.feed_lost`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FeedLostChoice {
+    /// Park, re-engage once the feed is back (the default).
+    Park,
+    /// Stay engaged at neutral, resume once the feed is back.
+    Hold,
 }
 
 /// The wire format on the command line.
@@ -408,6 +423,12 @@ fn ride_options(args: &RunArgs) -> anyhow::Result<RideOptions> {
     if let Some(r) = args.reengage_after {
         config.reengage_after_s = r;
     }
+    if let Some(f) = args.feed_lost {
+        config.feed_lost = match f {
+            FeedLostChoice::Park => bridge::ride::FeedLostPolicy::Park,
+            FeedLostChoice::Hold => bridge::ride::FeedLostPolicy::Hold,
+        };
+    }
     config
         .validate()
         .context("refusing the ride configuration (--pause-hold, --reengage-after)")?;
@@ -500,7 +521,19 @@ fn ride_note(note: RideNote) -> String {
         RideNote::Paused => "paused: holding the seat, the flight frozen".into(),
         RideNote::Resumed => "resumed: soft start from where the seat is".into(),
         RideNote::ParkAsked => "park asked: parking until released".into(),
-        RideNote::FeedLost => "feed lost: washout and park until it is back".into(),
+        RideNote::FeedLost => {
+            "feed lost: washout to neutral, then park or hold (ride.feed_lost) until it is back"
+                .into()
+        }
+        RideNote::SenderStopped(age) => format!(
+            "the sender stopped sending: no datagram for {age:.2} s (the feed washes out)"
+        ),
+        RideNote::SenderBack => "the sender is sending again".into(),
+        RideNote::FeedHold => {
+            "holding at neutral, drives on (ride.feed_lost = \"hold\"), until the feed is back"
+                .into()
+        }
+        RideNote::FeedBack => "feed back: soft start from neutral".into(),
         RideNote::Reengaging(why) => format!(
             "re-engaging after {}",
             why.map_or("a stop".into(), |r| format!("{r:?}"))

@@ -296,6 +296,7 @@ pub struct Supervisor {
     measured: Option<[f64; 3]>,
     ever_answered: bool,
     paused_at: f64,
+    hold_after_feed_washout: bool,
 }
 
 fn limiters(
@@ -336,6 +337,7 @@ impl Supervisor {
             measured: None,
             ever_answered: false,
             paused_at: 0.0,
+            hold_after_feed_washout: false,
         })
     }
 
@@ -348,6 +350,20 @@ impl Supervisor {
     /// (negative or NaN counts as 0), s.
     pub fn set_pause_hold(&mut self, hold_s: f64) {
         self.cfg.pause_hold_s = if hold_s > 0.0 { hold_s } else { 0.0 };
+    }
+
+    /// Whether a washout for a stale or lost feed (`FeedStale`, `FeedLost`)
+    /// ends at neutral with the drives on (`PausedNeutral`, until Resume or
+    /// a stop) instead of parking (`ride.feed_lost = "hold"`,
+    /// docs/design.md §10.6). Off unless set.
+    pub fn set_hold_after_feed_washout(&mut self, on: bool) {
+        self.hold_after_feed_washout = on;
+    }
+
+    /// Whether a stale or lost feed's washout holds at neutral
+    /// ([`Supervisor::set_hold_after_feed_washout`]).
+    pub fn holds_after_feed_washout(&self) -> bool {
+        self.hold_after_feed_washout
     }
 
     /// The current state.
@@ -693,6 +709,17 @@ impl Supervisor {
         let arrived = self.state != S::Parked && self.arrived();
         match self.state {
             S::Engaging if arrived => self.state = S::Running,
+            // At neutral after a feed that went away: rest there, drives on.
+            S::Washout
+                if arrived
+                    && self.hold_after_feed_washout
+                    && matches!(
+                        self.reason,
+                        Some(StopReason::FeedStale | StopReason::FeedLost)
+                    ) =>
+            {
+                self.state = S::PausedNeutral
+            }
             S::Washout if arrived => self.begin_slow(S::Parking, self.cfg.park, None),
             // Release the drives only once the seat itself is there (when the
             // controller reports where it is): a lagging axis released while

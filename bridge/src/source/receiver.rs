@@ -140,6 +140,51 @@ pub struct SenderState {
     pub sim_advancing: bool,
 }
 
+/// Turns a frozen sender (packets arriving, sim time standing still: X-Plane
+/// paused, FlightGear frozen) into the ride's pause, and releases the pause
+/// it asked for when the sim time advances again or the packets stop
+/// (docs/design.md §12.4). Called every tick with the sender's state,
+/// whatever the seat's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrozenSender {
+    frozen_after_s: f64,
+    paused: bool,
+}
+
+impl FrozenSender {
+    /// A sender counts as frozen once repeated packets have kept arriving
+    /// `frozen_after_s` past its last new sample (a duplicated datagram is
+    /// not a pause; shorter than the stale-feed timeout, so the pause comes
+    /// before the stale-feed washout), s.
+    pub fn new(frozen_after_s: f64) -> Self {
+        Self {
+            frozen_after_s,
+            paused: false,
+        }
+    }
+
+    /// Whether the pause now in force is this sender's.
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Asks for the ride's pause while `state` shows the sender frozen and
+    /// clears it (only if it asked for it) once it is not.
+    pub fn follow(&mut self, state: SenderState, signals: &crate::ride::RideSignals) {
+        // Repeats kept arriving for `frozen_after_s` past the last new
+        // sample: a duplicate just after a sample is not a pause, nor is a
+        // sender that stops after one (that is the stale-feed path).
+        let frozen = state.packets_arriving
+            && !state.sim_advancing
+            && state.sample_age_s.is_finite()
+            && state.sample_age_s - state.packet_age_s >= self.frozen_after_s;
+        if frozen != self.paused {
+            self.paused = frozen;
+            signals.set_pause(frozen);
+        }
+    }
+}
+
 /// The receiver's live state, shared (lock-free) with the consumer.
 #[derive(Debug)]
 pub struct SourceStatus {
