@@ -12,8 +12,8 @@
 
 use bridge::config::CabinetConfig;
 use bridge::control_loop::{
-    run_ride, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, Ride, RideNote, RunEvent,
-    Seat, SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
+    run_ride, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, Ride, RideNote, RunEvent, Seat,
+    SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
 };
 use bridge::controller::Controller;
 use bridge::fdm::VehicleSample;
@@ -305,10 +305,7 @@ fn ends_parked(f: &Flown) {
     assert_eq!(f.summary.end, LoopEnd::Parked, "{:?}", states(&f.events));
     assert_eq!(f.summary.final_state, S::Parked);
     let last = f.frames.last().unwrap().1;
-    assert!(
-        near(cabinet().axes.to_si(last.targets), park()),
-        "{last:?}"
-    );
+    assert!(near(cabinet().axes.to_si(last.targets), park()), "{last:?}");
 }
 
 #[test]
@@ -377,7 +374,7 @@ fn park_parks_the_seat_while_the_sender_is_away_and_reengages() {
     let washed = when(&f.events, S::Washout, ran);
     let parked = when(&f.events, S::Parked, washed);
     let engaging = when(&f.events, S::Engaging, parked);
-    assert!(engaging >= 10.0 && engaging < 11.0, "{st:?}");
+    assert!((10.0..11.0).contains(&engaging), "{st:?}");
     when(&f.events, S::Running, engaging);
     assert!(!st.iter().any(|s| s.0 == S::PausedNeutral), "{st:?}");
     // Parked with the drives idle while the sender was away.

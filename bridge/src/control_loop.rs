@@ -978,10 +978,8 @@ pub fn run_ride<C: Clock, L: LoopLink, F: Feed>(
         if fresh.is_some() {
             st.consumed_stamp = fresh;
         }
-        let feed_washout_asked = matches!(
-            washout,
-            Some(StopReason::FeedLost | StopReason::FeedStale)
-        );
+        let feed_washout_asked =
+            matches!(washout, Some(StopReason::FeedLost | StopReason::FeedStale));
         let request = Request {
             shutdown,
             operator,

@@ -45,5 +45,8 @@ fn ride_table(ride: &bridge::ride::RideConfig) -> String {
         "ride".into(),
         toml::Value::try_from(ride).expect("a ride table serialises"),
     );
-    format!("\n{}", toml::to_string_pretty(&t).expect("a ride table serialises"))
+    format!(
+        "\n{}",
+        toml::to_string_pretty(&t).expect("a ride table serialises")
+    )
 }

@@ -474,7 +474,13 @@ fn load_flight(args: &RunArgs) -> anyhow::Result<(Fdm, String)> {
 fn on_event(e: RunEvent, tty: bool, log: &mut SessionLog, signals: &RideSignals) {
     match e {
         RunEvent::State { t_s, state, reason } => {
-            let why = reason.map(|r| format!(" ({r:?})")).unwrap_or_default();
+            // The supervisor keeps its last stop reason through a resume;
+            // a seat engaging or running is not stopped for it.
+            let moving = matches!(state, SupervisorState::Engaging | SupervisorState::Running);
+            let why = reason
+                .filter(|_| !moving)
+                .map(|r| format!(" ({r:?})"))
+                .unwrap_or_default();
             log.line(&format!("{t_s:9.3} s  state {state:?}{why}"));
             if !tty {
                 eprintln!("{t_s:9.3} s  {state:?}{why}");
@@ -525,9 +531,9 @@ fn ride_note(note: RideNote) -> String {
             "feed lost: washout to neutral, then park or hold (ride.feed_lost) until it is back"
                 .into()
         }
-        RideNote::SenderStopped(age) => format!(
-            "the sender stopped sending: no datagram for {age:.2} s (the feed washes out)"
-        ),
+        RideNote::SenderStopped(age) => {
+            format!("the sender stopped sending: no datagram for {age:.2} s (the feed washes out)")
+        }
         RideNote::SenderBack => "the sender is sending again".into(),
         RideNote::FeedHold => {
             "holding at neutral, drives on (ride.feed_lost = \"hold\"), until the feed is back"
