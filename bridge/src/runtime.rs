@@ -1039,6 +1039,84 @@ mod tests {
         assert!(!s.park_wanted() && !lost);
     }
 
+    /// A control source that asks for a reset on its third poll.
+    struct ResetOnce(u32);
+
+    impl crate::controls::source::ControlSource for ResetOnce {
+        fn describe(&self) -> String {
+            "a reset button".into()
+        }
+        fn channels(&self) -> Vec<(crate::controls::Channel, bool)> {
+            Vec::new()
+        }
+        fn poll(&mut self, _t_s: f64, out: &mut Vec<crate::controls::source::InputEvent>) {
+            self.0 += 1;
+            if self.0 == 3 {
+                out.push(crate::controls::source::InputEvent::Action(Action::Reset));
+            }
+        }
+    }
+
+    #[test]
+    fn a_reset_asked_while_the_flight_is_held_resets_it_through_the_crash_path() {
+        let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../scripts/c172x_takeoff_climb.xml");
+        let (mut fdm, _) = crate::flight::load(&crate::flight::FlyOptions::new(
+            script,
+            std::env::temp_dir(),
+        ))
+        .unwrap();
+        let pilot = Pilot::new(
+            &fdm,
+            vec![Box::new(ResetOnce(0))],
+            crate::controls::mapping::Mapping::default(),
+            crate::controls::PilotOptions::default(),
+        )
+        .unwrap();
+        let signals = RideSignals::default();
+        // Frozen, as a pause holds it.
+        signals.hold_flight(true);
+        let (tx, rx) = bounded(64);
+        let (stop, done) = (AtomicBool::new(false), AtomicBool::new(false));
+        let side = FlightSide {
+            signals: &signals,
+            config: RideConfig::default(),
+            visual: None,
+            log: None,
+            ready_to_fly: false,
+        };
+        std::thread::scope(|scope| {
+            let flight = scope.spawn(|| {
+                dynamics_loop(
+                    &mut fdm,
+                    Some(pilot),
+                    Instant::now(),
+                    &tx,
+                    &stop,
+                    &done,
+                    side,
+                )
+            });
+            let t = Instant::now();
+            while signals.resets() == 0 && t.elapsed() < Duration::from_secs(60) {
+                while rx.try_recv().is_ok() {}
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            stop.store(true, Ordering::Relaxed);
+            while !flight.is_finished() {
+                while rx.try_recv().is_ok() {}
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            flight.join().unwrap().unwrap();
+        });
+        assert_eq!(signals.resets(), 1, "the reset was taken while held");
+        assert_eq!(signals.crashes(), (1, Some(CrashKind::PilotReset)));
+        assert!(
+            signals.flight_held(),
+            "still frozen until the loop releases it"
+        );
+    }
+
     #[test]
     fn a_device_coming_back_does_not_release_the_operators_park() {
         let s = RideSignals::default();
