@@ -123,6 +123,16 @@ struct Flown {
 /// the lost feed's washout holding (`hold`) or parking, re-engaging a
 /// parked seat after 1 s.
 fn fly(script: Vec<(f64, Vec<u8>)>, end_s: f64, hold: bool) -> Flown {
+    fly_session(script, end_s, hold, None)
+}
+
+/// [`fly`] with the session ending at `session_s`.
+fn fly_session(
+    script: Vec<(f64, Vec<u8>)>,
+    end_s: f64,
+    hold: bool,
+    session_s: Option<f64>,
+) -> Flown {
     let mut clock = SimulatedClock::starting_at(0.0);
     let model =
         SimController::new(SimConfig::from_cabinet(&cabinet(), &ServoConfig::default())).unwrap();
@@ -138,7 +148,7 @@ fn fly(script: Vec<(f64, Vec<u8>)>, end_s: f64, hold: bool) -> Flown {
     let ride = Ride {
         stop: &stop,
         signals: &signals,
-        session_s: None,
+        session_s,
         reengage_after_s: Some(1.0),
     };
     let rx = Receiver::bind(&ReceiverConfig::loopback(SourceSpec {
@@ -459,5 +469,35 @@ fn a_frozen_then_stopped_sender_washes_out_without_a_soft_start_when_parking() {
         ]
     );
     assert!(when(&f.events, S::Engaging, 8.0) >= 12.0);
+    ends_parked(&f);
+}
+
+#[test]
+fn only_a_lost_or_stale_feed_holds_the_session_end_still_parks() {
+    // The session ends at 8 s, while the seat holds for the quiet sender.
+    let f = fly_session(stop_and_return(), 18.0, true, Some(8.0));
+    let st = states(&f.events);
+    let i = st
+        .iter()
+        .position(|s| *s == (S::PausedNeutral, Some(StopReason::FeedStale)))
+        .unwrap_or_else(|| panic!("{st:?}"));
+    // From neutral the session's washout ends on its first tick: parking.
+    assert_eq!(
+        &st[i + 1..],
+        &[
+            (S::Parking, Some(StopReason::SessionEnd)),
+            (S::Parked, Some(StopReason::SessionEnd)),
+        ],
+        "{st:?}"
+    );
+    assert!(
+        notes(&f.events)
+            .iter()
+            .any(|(t, n)| *n == RideNote::SessionEnd && *t >= 8.0),
+        "{:?}",
+        notes(&f.events)
+    );
+    // The session's end ends the run, before the sender is back.
+    assert!(f.summary.end_s < 10.0, "{}", f.summary.end_s);
     ends_parked(&f);
 }
