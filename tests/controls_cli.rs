@@ -12,15 +12,10 @@ mod common;
 
 use common::pty::{drain, nonblocking, openpty, same_settings, termios, write_keys};
 
-use bridge::config::CabinetConfig;
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
-use bridge::servo::ServoConfig;
-use serialport::{SerialPort, TTYPort};
+use common::servo_sim::{bridge_run_tolerant, Sim};
 use std::os::fd::OwnedFd;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 const PATIENCE: Duration = Duration::from_secs(120);
@@ -205,75 +200,14 @@ fn fly_refuses_a_bad_replay_row_naming_its_line_and_a_live_source() {
     assert!(err.contains("replay:FILE only"), "{err}");
 }
 
-/// The virtual controller on a pseudo-terminal, in a thread of this test.
-struct Sim {
-    stop: Arc<AtomicBool>,
-    handle: Option<std::thread::JoinHandle<()>>,
-    path: String,
-    _slave: TTYPort,
-}
-
-impl Sim {
-    fn start() -> Self {
-        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
-        master.set_timeout(Duration::from_millis(2)).unwrap();
-        let path = slave.name().expect("the pty has a path");
-        let servo = ServoConfig {
-            controller_watchdog_s: 1.0,
-            ..ServoConfig::default()
-        };
-        let model =
-            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let handle = std::thread::spawn(move || {
-            let _ = bridge::rt::make_current_thread_realtime(70);
-            let mut server = SimServer::new(master, model, FaultPlan::default());
-            server.run_notifying(&s, |_| {}).unwrap();
-        });
-        Self {
-            stop,
-            handle: Some(handle),
-            path,
-            _slave: slave,
-        }
-    }
-}
-
-impl Drop for Sim {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(h) = self.handle.take() {
-            let _ = h.join();
-        }
-    }
-}
-
-fn wait_output(mut child: std::process::Child) -> (i32, String, String) {
-    let t = Instant::now();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            let o = child.wait_with_output().unwrap();
-            return (
-                o.status.code().unwrap_or(-1),
-                String::from_utf8_lossy(&o.stdout).into_owned(),
-                String::from_utf8_lossy(&o.stderr).into_owned(),
-            );
-        }
-        if t.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("bridge did not end");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+fn wait_output(child: std::process::Child) -> (i32, String, String) {
+    common::proc::wait(child, PATIENCE)
 }
 
 #[test]
 fn run_aircraft_with_a_replay_flies_and_ends_parked() {
     let sim = Sim::start();
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("tolerant.toml");
-    std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
     let replay = dir.path().join("takeoff.csv");
     // Hold still 1 s, then full throttle (which lets the parking brake go).
     std::fs::write(
@@ -282,28 +216,21 @@ fn run_aircraft_with_a_replay_flies_and_ends_parked() {
     )
     .unwrap();
     let rec = dir.path().join("rec.csv");
-    let child = bridge()
-        .args([
-            "run",
+    let child = bridge_run_tolerant(
+        &[
             "--aircraft",
             "c172x",
             "--duration",
             "10",
             "--port",
             &sim.path,
-        ])
-        .arg("--config")
-        .arg(&cfg)
-        .arg("--controls")
-        .arg(format!("replay:{}", replay.display()))
-        .arg("--record-controls")
-        .arg(&rec)
-        .arg("--out")
-        .arg(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+            "--controls",
+            &format!("replay:{}", replay.display()),
+            "--record-controls",
+            rec.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
     let (code, stdout, stderr) = wait_output(child);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     assert!(

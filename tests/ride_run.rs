@@ -14,18 +14,15 @@ mod common;
 
 use bridge::config::CabinetConfig;
 use bridge::net::fgfs_native::{NetFdm, PACKET_LEN, VERSION};
-use bridge::servo::protocol::{self, flags, CommandFrame, Frame};
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimCore};
+use bridge::servo::protocol::{self, flags, CommandFrame};
 use bridge::servo::supervisor::SupervisorConfig;
 use bridge::servo::ServoConfig;
-use serialport::{SerialPort, TTYPort};
-use std::io::{ErrorKind, Read, Write};
+use common::number_after;
+use common::servo_sim::{bridge_run_tolerant, tolerant_config, Sim};
 use std::net::UdpSocket;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// The two runs are real time: one at a time on a small machine.
@@ -33,111 +30,8 @@ static SERIAL: Mutex<()> = Mutex::new(());
 
 const PATIENCE: Duration = Duration::from_secs(180);
 
-/// The virtual controller on a pty, recording every command frame it
-/// decodes (with its arrival time).
-struct Sim {
-    stop: Arc<AtomicBool>,
-    handle: Option<JoinHandle<(SimController, Vec<CommandFrame>)>>,
-    path: String,
-    _slave: TTYPort,
-}
-
-impl Sim {
-    fn start() -> Self {
-        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
-        master.set_timeout(Duration::from_millis(2)).unwrap();
-        let path = slave.name().expect("the pty has a path");
-        let servo = ServoConfig {
-            controller_watchdog_s: 1.0,
-            ..ServoConfig::default()
-        };
-        let model =
-            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let handle = std::thread::spawn(move || {
-            let _ = bridge::rt::make_current_thread_realtime(70);
-            let mut core = SimCore::new(model, FaultPlan::default());
-            let mut decoder = protocol::Decoder::new();
-            let mut frames = Vec::new();
-            let t0 = Instant::now();
-            let mut buf = [0u8; 256];
-            let mut out = [0u8; 2 * protocol::MAX_WIRE + 40];
-            while !s.load(Ordering::Relaxed) {
-                let now = t0.elapsed().as_secs_f64();
-                match master.read(&mut buf) {
-                    Ok(n) => {
-                        decoder.feed(&buf[..n], |f| {
-                            if let Ok(Frame::Command(c)) = f {
-                                frames.push(c);
-                            }
-                        });
-                        core.receive(now, &buf[..n]);
-                    }
-                    Err(e)
-                        if matches!(
-                            e.kind(),
-                            ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                        ) => {}
-                    Err(_) => std::thread::sleep(Duration::from_millis(5)),
-                }
-                let now = t0.elapsed().as_secs_f64();
-                core.advance(now, &mut |_| {});
-                while let Some(n) = core.pop_due(now, &mut out) {
-                    let _ = master.write_all(&out[..n]).and_then(|()| master.flush());
-                }
-            }
-            (core.model().clone(), frames)
-        });
-        Self {
-            stop,
-            handle: Some(handle),
-            path,
-            _slave: slave,
-        }
-    }
-
-    fn finish(mut self) -> (SimController, Vec<CommandFrame>) {
-        self.stop.store(true, Ordering::Relaxed);
-        self.handle.take().unwrap().join().unwrap()
-    }
-}
-
-/// `bridge run` with thresholds tolerant of this test's controller thread
-/// being starved on a loaded machine (as tests/run.rs does).
-fn bridge_run(args: &[&str], out: &Path) -> Child {
-    let cfg = out.join("tolerant.toml");
-    std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
-    Command::new(env!("CARGO_BIN_EXE_bridge"))
-        .arg("run")
-        .args(args)
-        .arg("--config")
-        .arg(&cfg)
-        .arg("--out")
-        .arg(out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn wait(mut child: Child) -> (i32, String, String) {
-    let t = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let out = child.wait_with_output().unwrap();
-            return (
-                status.code().unwrap_or(-1),
-                String::from_utf8_lossy(&out.stdout).into_owned(),
-                String::from_utf8_lossy(&out.stderr).into_owned(),
-            );
-        }
-        if t.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("bridge run did not end");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+fn wait(child: Child) -> (i32, String, String) {
+    common::proc::wait(child, PATIENCE)
 }
 
 /// Every command decoded: inside the soft stroke (exactly, to a motor
@@ -201,19 +95,6 @@ fn check_frames(frames: &[CommandFrame], dropped: u64) -> [f64; 3] {
     last
 }
 
-/// The number after `key ` in `text`.
-fn number_after(text: &str, key: &str) -> u64 {
-    let tail = text
-        .split(&format!("{key} "))
-        .nth(1)
-        .unwrap_or_else(|| panic!("no `{key}` in {text}"));
-    tail.chars()
-        .take_while(|c| c.is_ascii_digit())
-        .collect::<String>()
-        .parse()
-        .unwrap()
-}
-
 /// The rows of the session log: (header, rows of numbers).
 fn session_rows(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(out.join("session").join("vehicle.csv")).unwrap();
@@ -235,10 +116,10 @@ fn col(header: &[String], name: &str) -> usize {
 #[test]
 fn a_crash_parks_resets_the_flight_and_the_session_goes_on() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let sim = Sim::start();
+    let sim = Sim::start_recording();
     let out = tempfile::tempdir().unwrap();
     let script = common::workspace_root().join("scripts/ride/c172x_crash_dive.xml");
-    let child = bridge_run(
+    let child = bridge_run_tolerant(
         &[
             script.to_str().unwrap(),
             "--port",
@@ -251,7 +132,7 @@ fn a_crash_parks_resets_the_flight_and_the_session_goes_on() {
         out.path(),
     );
     let (code, stdout, stderr) = wait(child);
-    let (model, frames) = sim.finish();
+    let (model, frames) = sim.finish_with_frames();
     let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
     assert_eq!(code, 0, "{stdout}\n{stderr}\n{log}");
 
@@ -329,7 +210,7 @@ fn the_visual_sends_native_fdm_packets_of_the_flight_at_60_hz() {
     let out = tempfile::tempdir().unwrap();
     let script = common::script("c172x_turns.xml");
     let visual = format!("fgfs:127.0.0.1:{port}");
-    let child = bridge_run(
+    let child = bridge_run_tolerant(
         &[
             script.to_str().unwrap(),
             "--port",
@@ -432,12 +313,11 @@ fn the_visual_sends_native_fdm_packets_of_the_flight_at_60_hz() {
 fn the_pilots_keys_pause_resume_and_reset_the_ride() {
     use common::pty::{nonblocking, openpty, write_keys};
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let sim = Sim::start();
+    let sim = Sim::start_recording();
     let out = tempfile::tempdir().unwrap();
     let (master, slave) = openpty();
     nonblocking(&master);
-    let cfg = out.path().join("tolerant.toml");
-    std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
+    let cfg = tolerant_config(out.path());
     let io = || Stdio::from(slave.try_clone().unwrap());
     let child = Command::new(env!("CARGO_BIN_EXE_bridge"))
         .args(["run", "--aircraft", "c172x", "--controls", "keyboard"])
@@ -482,7 +362,7 @@ fn the_pilots_keys_pause_resume_and_reset_the_ride() {
     let running_again = wait_log("state Running", again);
     write_keys(&master, b"q");
     let (code, stdout, _) = wait(child);
-    let (_, frames) = sim.finish();
+    let (_, frames) = sim.finish_with_frames();
     let log = std::fs::read_to_string(&log_path).unwrap();
     assert_eq!(code, 0, "{stdout}\n{log}");
     let last_state = log[running_again..]

@@ -12,131 +12,64 @@ mod common;
 
 use bridge::config::CabinetConfig;
 use bridge::servo::protocol::{faults, ControllerMode};
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimNotice, SimServer};
-use bridge::servo::ServoConfig;
-use serialport::{SerialPort, TTYPort};
+use bridge::servo::sim::SimController;
+use common::number_after;
+use common::servo_sim::{bridge_run, bridge_run_tolerant, Sim};
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 const PATIENCE: Duration = Duration::from_secs(60);
 
-struct Sim {
-    stop: Arc<AtomicBool>,
-    watchdogs: Arc<std::sync::atomic::AtomicU64>,
-    handle: Option<JoinHandle<SimController>>,
-    path: String,
-    _slave: TTYPort,
-}
-
-impl Sim {
-    fn start() -> Self {
-        Self::start_with(FaultPlan::default())
-    }
-
-    fn start_with(plan: FaultPlan) -> Self {
-        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
-        master.set_timeout(Duration::from_millis(2)).unwrap();
-        let path = slave.name().expect("the pty has a path");
-        // A 1 s watchdog: this thread can be starved on a loaded machine.
-        let servo = ServoConfig {
-            controller_watchdog_s: 1.0,
-            ..ServoConfig::default()
-        };
-        let model =
-            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let watchdogs = Arc::new(std::sync::atomic::AtomicU64::new(0));
-        let w = watchdogs.clone();
-        let handle = std::thread::spawn(move || {
-            // The stand-in for a separate microcontroller: under SCHED_FIFO
-            // where allowed (below `bridge run`'s threads), so a loaded
-            // machine does not starve it; at normal priority otherwise.
-            let _ = bridge::rt::make_current_thread_realtime(70);
-            let mut server = SimServer::new(master, model, plan);
-            server
-                .run_notifying(&s, |n| {
-                    if matches!(n, SimNotice::WatchdogParked { .. }) {
-                        w.fetch_add(1, Ordering::Relaxed);
-                    }
-                })
-                .unwrap();
-            server.model().clone()
-        });
-        Self {
-            stop,
-            watchdogs,
-            handle: Some(handle),
-            path,
-            _slave: slave,
-        }
-    }
-
-    fn finish(mut self) -> SimController {
-        self.stop.store(true, Ordering::Relaxed);
-        self.handle.take().unwrap().join().unwrap()
-    }
-}
-
-/// The thresholds the process tests run with where they do not test them:
-/// up to 1 s of unacknowledged commands (the in-test controller is a thread
-/// of this test process, which a loaded machine can starve; a cabinet's
-/// controller is its own microcontroller).
-const TOLERANT: &str = "[servo]\nmax_unacked = 100\n";
-
-/// `bridge run` with [`TOLERANT`] thresholds.
-fn bridge_run_tolerant(args: &[&str], out: &std::path::Path) -> Child {
-    let cfg = out.join("tolerant.toml");
-    std::fs::write(&cfg, TOLERANT).unwrap();
-    let mut all = args.to_vec();
-    let cfg = cfg.to_str().unwrap().to_string();
-    all.extend(["--config", cfg.as_str()]);
-    bridge_run(&all, out)
-}
-
-fn bridge_run(args: &[&str], out: &std::path::Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_bridge"))
-        .arg("run")
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn wait(mut child: Child) -> (i32, String, String) {
-    let t = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let out = child.wait_with_output().unwrap();
-            return (
-                status.code().unwrap_or(-1),
-                String::from_utf8_lossy(&out.stdout).into_owned(),
-                String::from_utf8_lossy(&out.stderr).into_owned(),
-            );
-        }
-        if t.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("bridge run did not end");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+fn wait(child: Child) -> (i32, String, String) {
+    common::proc::wait(child, PATIENCE)
 }
 
 /// Starts the virtual controller and `bridge run` on the turns script
 /// (no duration) and waits until the seat is running.
 fn start_running() -> (Sim, tempfile::TempDir, Child) {
     let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run_tolerant(&[script.to_str().unwrap(), "--port", &sim.path], out.path());
+    let (out, child) = spawn_turns(&sim.path, &[], true);
     wait_for_running(&out.path().join("run.log"));
     (sim, out, child)
+}
+
+/// `bridge run` on the turns script against the controller on `port` with
+/// `extra` arguments, into a fresh folder; with [`common::servo_sim::TOLERANT`]
+/// thresholds when `tolerant`.
+fn spawn_turns(port: &str, extra: &[&str], tolerant: bool) -> (tempfile::TempDir, Child) {
+    let out = tempfile::tempdir().unwrap();
+    let script = common::script("c172x_turns.xml");
+    let mut args = vec![script.to_str().unwrap(), "--port", port];
+    args.extend(extra);
+    let child = if tolerant {
+        bridge_run_tolerant(&args, out.path())
+    } else {
+        bridge_run(&args, out.path())
+    };
+    (out, child)
+}
+
+/// [`spawn_turns`] to its end: the folder, exit code, stdout, stderr and
+/// the session log (empty when there is none).
+struct Ended {
+    out: tempfile::TempDir,
+    code: i32,
+    stdout: String,
+    stderr: String,
+    log: String,
+}
+
+fn run_turns(port: &str, extra: &[&str], tolerant: bool) -> Ended {
+    let (out, child) = spawn_turns(port, extra, tolerant);
+    let (code, stdout, stderr) = wait(child);
+    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap_or_default();
+    Ended {
+        out,
+        code,
+        stdout,
+        stderr,
+        log,
+    }
 }
 
 /// Asserts the last command `bridge run` sent is the park pose: both
@@ -156,19 +89,6 @@ fn wait_for_running(log_path: &std::path::Path) {
         assert!(t.elapsed() < PATIENCE, "never reached Running");
         std::thread::sleep(Duration::from_millis(20));
     }
-}
-
-/// The number after `key ` in `text`.
-fn number_after(text: &str, key: &str) -> u64 {
-    let tail = text
-        .split(&format!("{key} "))
-        .nth(1)
-        .unwrap_or_else(|| panic!("no `{key}` in {text}"));
-    tail.chars()
-        .take_while(|c| c.is_ascii_digit())
-        .collect::<String>()
-        .parse()
-        .unwrap()
 }
 
 /// What the controller saw of a run that ended parked: every frame the run
@@ -238,79 +158,52 @@ fn pose_after(text: &str, key: &str) -> [f64; 3] {
 
 /// The `final command` numbers of `bridge run`'s summary line (m, m, rad).
 fn final_command(stdout: &str) -> [f64; 3] {
-    let tail = stdout
-        .split("final command ")
-        .nth(1)
-        .unwrap_or_else(|| panic!("no final command in {stdout}"));
-    let nums: Vec<f64> = tail
-        .split(',')
-        .take(3)
-        .map(|p| p.split_whitespace().next().unwrap().parse().unwrap())
-        .collect();
-    [nums[0], nums[1], nums[2]]
+    pose_after(stdout, "final command ")
 }
 
 #[test]
 fn a_timed_run_engages_flies_and_parks() {
     let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run_tolerant(
-        &[
-            script.to_str().unwrap(),
-            "--port",
-            &sim.path,
-            "--duration",
-            "5",
-        ],
-        out.path(),
-    );
-    let (code, stdout, stderr) = wait(child);
-    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
-    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
+    let r = run_turns(&sim.path, &["--duration", "5"], true);
+    assert_eq!(r.code, 0, "stdout {}\nstderr {}", r.stdout, r.stderr);
     for state in ["Engaging", "Running", "Parking", "Parked"] {
         assert!(
-            log.contains(&format!("state {state}")),
-            "{state} missing from the log:\n{log}"
+            r.log.contains(&format!("state {state}")),
+            "{state} missing from the log:\n{}",
+            r.log
         );
     }
-    assert!(stdout.contains("ended Parked"), "{stdout}");
+    assert!(r.stdout.contains("ended Parked"), "{}", r.stdout);
+    assert_park_command(&r.stdout);
+    assert_controller_saw_a_clean_park(&sim.finish(), &r.stdout);
+}
+
+/// `signal` (a `kill` option) to a running seat: it parks, then the run
+/// exits 0.
+fn signal_mid_run_parks_then_exits_zero(signal: &str) {
+    let (sim, out, child) = start_running();
+    let log_path = out.path().join("run.log");
+    let kill = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let (code, stdout, stderr) = wait(child);
+    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
+    let log = std::fs::read_to_string(&log_path).unwrap();
+    assert!(log.contains("state Parked (Shutdown)"), "{log}");
     assert_park_command(&stdout);
     assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
 }
 
 #[test]
 fn sigint_mid_run_parks_then_exits_zero() {
-    let (sim, out, child) = start_running();
-    let log_path = out.path().join("run.log");
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let (code, stdout, stderr) = wait(child);
-    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
-    let log = std::fs::read_to_string(&log_path).unwrap();
-    assert!(log.contains("state Parked (Shutdown)"), "{log}");
-    assert_park_command(&stdout);
-    assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
+    signal_mid_run_parks_then_exits_zero("-INT");
 }
 
 #[test]
 fn sigterm_mid_run_parks_then_exits_zero() {
-    let (sim, out, child) = start_running();
-    let log_path = out.path().join("run.log");
-    let kill = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let (code, stdout, stderr) = wait(child);
-    assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
-    let log = std::fs::read_to_string(&log_path).unwrap();
-    assert!(log.contains("state Parked (Shutdown)"), "{log}");
-    assert_park_command(&stdout);
-    assert_controller_saw_a_clean_park(&sim.finish(), &stdout);
+    signal_mid_run_parks_then_exits_zero("-TERM");
 }
 
 /// The README's demo twice against one servo-sim: the first run's end trips
@@ -319,31 +212,18 @@ fn sigterm_mid_run_parks_then_exits_zero() {
 #[test]
 fn a_second_run_against_the_same_controller_engages() {
     let sim = Sim::start();
-    let script = common::script("c172x_turns.xml");
     let mut last = None;
     for _ in 0..2 {
-        let out = tempfile::tempdir().unwrap();
-        let child = bridge_run_tolerant(
-            &[
-                script.to_str().unwrap(),
-                "--port",
-                &sim.path,
-                "--duration",
-                "3",
-            ],
-            out.path(),
-        );
-        let (code, stdout, stderr) = wait(child);
-        assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
-        let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
-        assert!(log.contains("state Running"), "{log}");
-        assert_park_claim_is_true(&stdout);
+        let r = run_turns(&sim.path, &["--duration", "3"], true);
+        assert_eq!(r.code, 0, "stdout {}\nstderr {}", r.stdout, r.stderr);
+        assert!(r.log.contains("state Running"), "{}", r.log);
+        assert_park_claim_is_true(&r.stdout);
         // Long enough for the controller's watchdog (1 s here) to fire.
         std::thread::sleep(Duration::from_millis(1500));
-        last = Some(stdout);
+        last = Some(r.stdout);
     }
     // Each run's end tripped the watchdog; the second run cleared the first.
-    assert_eq!(sim.watchdogs.load(Ordering::Relaxed), 2);
+    assert_eq!(sim.watchdogs(), 2);
     let model = sim.finish();
     assert_eq!(model.faults() & !faults::WATCHDOG, 0);
     assert!(model.counters().frames > number_after(last.as_deref().unwrap(), "frames sent"));
@@ -354,27 +234,19 @@ fn a_second_run_against_the_same_controller_engages() {
 #[test]
 fn late_answers_refuse_the_start_and_exit_non_zero() {
     let sim = Sim::start_with("delay:200ms".parse().unwrap());
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(
-        &[
-            script.to_str().unwrap(),
-            "--port",
-            &sim.path,
-            "--duration",
-            "10",
-        ],
-        out.path(),
-    );
-    let (code, stdout, stderr) = wait(child);
-    assert_eq!(code, 2, "stdout {stdout}\nstderr {stderr}");
+    let r = run_turns(&sim.path, &["--duration", "10"], false);
+    assert_eq!(r.code, 2, "stdout {}\nstderr {}", r.stdout, r.stderr);
     assert!(
-        stderr.contains("never engaged") && stderr.contains("unacknowledged"),
-        "{stderr}"
+        r.stderr.contains("never engaged") && r.stderr.contains("unacknowledged"),
+        "{}",
+        r.stderr
     );
-    let log = std::fs::read_to_string(out.path().join("run.log")).unwrap();
-    assert!(log.contains("refused: the seat never engaged"), "{log}");
-    assert!(!log.contains("state Engaging"), "{log}");
+    assert!(
+        r.log.contains("refused: the seat never engaged"),
+        "{}",
+        r.log
+    );
+    assert!(!r.log.contains("state Engaging"), "{}", r.log);
     let model = sim.finish();
     assert_ne!(model.mode(), ControllerMode::Following);
 }
@@ -384,19 +256,8 @@ fn late_answers_refuse_the_start_and_exit_non_zero() {
 #[test]
 fn a_drive_fault_is_a_fault_exit_without_a_claimed_park() {
     let sim = Sim::start_with("drive-fault-after:3s".parse().unwrap());
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run_tolerant(
-        &[
-            script.to_str().unwrap(),
-            "--port",
-            &sim.path,
-            "--duration",
-            "30",
-        ],
-        out.path(),
-    );
-    let (code, stdout, stderr) = wait(child);
+    let r = run_turns(&sim.path, &["--duration", "30"], true);
+    let (code, stdout, stderr) = (r.code, r.stdout, r.stderr);
     assert_eq!(code, 2, "stdout {stdout}\nstderr {stderr}");
     assert!(stdout.contains("ControllerFault(2)"), "{stdout}");
     assert!(stdout.contains("faults 0x0002 (drive 1)"), "{stdout}");
@@ -411,21 +272,8 @@ fn a_drive_fault_is_a_fault_exit_without_a_claimed_park() {
 #[test]
 fn smc3_against_an_xmotion_controller_confirms_nothing() {
     let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(
-        &[
-            script.to_str().unwrap(),
-            "--port",
-            &sim.path,
-            "--format",
-            "smc3",
-            "--duration",
-            "2",
-        ],
-        out.path(),
-    );
-    let (code, stdout, stderr) = wait(child);
+    let r = run_turns(&sim.path, &["--format", "smc3", "--duration", "2"], false);
+    let (code, stdout, stderr) = (r.code, r.stdout, r.stderr);
     assert_eq!(code, 0, "stdout {stdout}\nstderr {stderr}");
     assert!(stdout.contains("Smc3 gives no feedback"), "{stdout}");
     assert!(stdout.contains("park NOT confirmed"), "{stdout}");
@@ -438,19 +286,20 @@ fn smc3_against_an_xmotion_controller_confirms_nothing() {
 
 #[test]
 fn a_missing_port_is_named_and_nothing_runs() {
-    let out = tempfile::tempdir().unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(
-        &[script.to_str().unwrap(), "--port", "/dev/no-such-servo"],
-        out.path(),
-    );
-    let (code, _, stderr) = wait(child);
-    assert_eq!(code, 2);
+    let r = run_turns("/dev/no-such-servo", &[], false);
+    assert_eq!(r.code, 2);
     assert!(
-        stderr.contains("/dev/no-such-servo") && stderr.contains("stays parked"),
-        "{stderr}"
+        r.stderr.contains("/dev/no-such-servo") && r.stderr.contains("stays parked"),
+        "{}",
+        r.stderr
     );
-    assert!(!out.path().join("run.log").exists());
+    assert!(!r.out.path().join("run.log").exists());
+}
+
+/// The controller never saw a frame, good or bad.
+fn assert_no_frame_reached(model: &SimController) {
+    assert_eq!(model.counters().frames, 0, "no frame ever reached it");
+    assert_eq!(model.counters().bad, 0);
 }
 
 #[test]
@@ -464,34 +313,19 @@ fn a_missing_script_keeps_the_seat_parked() {
         stderr.contains("/no/such/flight.xml") && stderr.contains("stays parked"),
         "{stderr}"
     );
-    let model = sim.finish();
-    assert_eq!(model.counters().frames, 0, "no frame ever reached it");
-    assert_eq!(model.counters().bad, 0);
+    assert_no_frame_reached(&sim.finish());
 }
 
 #[test]
 fn a_bad_config_is_refused_before_the_port_opens() {
     let sim = Sim::start();
-    let out = tempfile::tempdir().unwrap();
-    let cfg = out.path().join("cab.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("cab.toml");
     std::fs::write(&cfg, "[servo]\nmax_unacked = 0\n").unwrap();
-    let script = common::script("c172x_turns.xml");
-    let child = bridge_run(
-        &[
-            script.to_str().unwrap(),
-            "--port",
-            &sim.path,
-            "--config",
-            cfg.to_str().unwrap(),
-        ],
-        out.path(),
-    );
-    let (code, _, stderr) = wait(child);
-    assert_eq!(code, 2);
-    assert!(stderr.contains("servo.max_unacked"), "{stderr}");
-    let model = sim.finish();
-    assert_eq!(model.counters().frames, 0, "no frame ever reached it");
-    assert_eq!(model.counters().bad, 0);
+    let r = run_turns(&sim.path, &["--config", cfg.to_str().unwrap()], false);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("servo.max_unacked"), "{}", r.stderr);
+    assert_no_frame_reached(&sim.finish());
 }
 
 #[test]

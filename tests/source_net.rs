@@ -21,20 +21,15 @@
 
 mod common;
 
-use bridge::config::CabinetConfig;
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
-use bridge::servo::ServoConfig;
 use bridge::source::receiver::{Receiver, ReceiverConfig};
 use bridge::source::{SourceKind, SourceSpec};
-use serialport::{SerialPort, TTYPort};
+use common::proc::Proc;
+use common::servo_sim::Sim;
 use sha2::{Digest, Sha256};
-use std::io::{BufRead, BufReader};
 use std::net::{IpAddr, Ipv4Addr, UdpSocket};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 const PATIENCE: Duration = Duration::from_secs(120);
@@ -184,14 +179,6 @@ fn jsbsim_or_skip() -> Option<JsbsimPy> {
     }
 }
 
-fn free_udp_port() -> u16 {
-    UdpSocket::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
 /// The two output directives: FlightGear's packet to `port` (sim time in
 /// ms in `cur_time`) and a CSV of the same values, both at 60 Hz.
 fn directives(dir: &Path, port: u16) -> (PathBuf, PathBuf) {
@@ -254,79 +241,11 @@ fn fly_jsbsim(j: &JsbsimPy, dir: &Path, port: u16, end_s: f64) {
     );
 }
 
-/// A child with its stderr collected by a thread; waits for a line.
-struct Proc {
-    child: Child,
-    err: Arc<Mutex<String>>,
-    reader: Option<JoinHandle<()>>,
-}
-
-impl Proc {
-    fn spawn(args: &[&str]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let stderr = child.stderr.take().unwrap();
-        let err = Arc::new(Mutex::new(String::new()));
-        let e = err.clone();
-        let reader = std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                let mut s = e.lock().unwrap();
-                s.push_str(&line);
-                s.push('\n');
-            }
-        });
-        Self {
-            child,
-            err,
-            reader: Some(reader),
-        }
-    }
-
-    fn wait_for(&mut self, text: &str) {
-        let t = Instant::now();
-        while !self.err.lock().unwrap().contains(text) {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                panic!("exited {s} before {text:?}: {}", self.err.lock().unwrap());
-            }
-            assert!(
-                t.elapsed() < PATIENCE,
-                "no {text:?}: {}",
-                self.err.lock().unwrap()
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    fn interrupt(&self) {
-        // SAFETY: signalling our own child by its pid.
-        unsafe {
-            libc::kill(self.child.id() as i32, libc::SIGINT);
-        }
-    }
-
-    /// Exit code, stdout, stderr.
-    fn finish(mut self) -> (i32, String, String) {
-        let t = Instant::now();
-        let status = loop {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                break s;
-            }
-            if t.elapsed() > PATIENCE {
-                let _ = self.child.kill();
-                panic!("hung: {}", self.err.lock().unwrap());
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        };
-        let mut out = String::new();
-        std::io::Read::read_to_string(self.child.stdout.as_mut().unwrap(), &mut out).unwrap();
-        self.reader.take().unwrap().join().unwrap();
-        let err = self.err.lock().unwrap().clone();
-        (status.code().unwrap_or(-1), out, err)
-    }
+/// `bridge ARGS` with its stderr collected by a thread.
+fn bridge(args: &[&str]) -> Proc {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_bridge"));
+    cmd.args(args);
+    Proc::spawn(cmd, PATIENCE)
 }
 
 /// JSBSim's CSV: time and the six values per row.
@@ -352,12 +271,12 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let port = free_udp_port();
+    let port = common::free_udp_port();
     let source = format!("fgfs-native:{port}");
     let rec_path = dir.path().join("recorded.csv");
 
     // 1. bridge record receives JSBSim's FLIGHTGEAR output.
-    let mut rec = Proc::spawn(&[
+    let mut rec = bridge(&[
         "record",
         "--source",
         &source,
@@ -366,7 +285,7 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         "--out",
         rec_path.to_str().unwrap(),
     ]);
-    rec.wait_for("listening on udp");
+    rec.wait_stderr("listening on udp");
     fly_jsbsim(&jsb, dir.path(), port, 6.0);
     std::thread::sleep(Duration::from_millis(300));
     rec.interrupt();
@@ -437,7 +356,7 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     let cfg = dir.path().join("tolerant.toml");
     std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
     let run_dir = dir.path().join("run");
-    let mut run = Proc::spawn(&[
+    let mut run = bridge(&[
         "run",
         "--source",
         &source,
@@ -452,7 +371,7 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         "--out",
         run_dir.to_str().unwrap(),
     ]);
-    run.wait_for("listening on udp");
+    run.wait_stderr("listening on udp");
     fly_jsbsim(&jsb, dir.path(), port, 9.0);
     let (code, out, err) = run.finish();
     let model = sim.finish();
@@ -514,7 +433,7 @@ fn a_socket_open_to_the_network_takes_only_loopback_and_allowed_hosts() {
     };
     let spec = SourceSpec {
         kind: SourceKind::FgfsGeneric,
-        port: free_udp_port(),
+        port: common::free_udp_port(),
     };
     let open = |allow: Vec<IpAddr>| {
         Receiver::bind(&ReceiverConfig {
@@ -578,52 +497,11 @@ fn the_default_bind_is_loopback_and_a_bad_source_is_refused_before_anything_open
     );
 }
 
-/// The virtual controller on a pty, on its own thread (as tests/run.rs).
-struct Sim {
-    stop: Arc<AtomicBool>,
-    handle: Option<JoinHandle<SimController>>,
-    path: String,
-    _slave: TTYPort,
-}
-
-impl Sim {
-    fn start() -> Self {
-        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
-        master.set_timeout(Duration::from_millis(2)).unwrap();
-        let path = slave.name().expect("the pty has a path");
-        let servo = ServoConfig {
-            controller_watchdog_s: 1.0,
-            ..ServoConfig::default()
-        };
-        let model =
-            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let handle = std::thread::spawn(move || {
-            let _ = bridge::rt::make_current_thread_realtime(70);
-            let mut server = SimServer::new(master, model, FaultPlan::default());
-            server.run_notifying(&s, |_| {}).unwrap();
-            server.model().clone()
-        });
-        Self {
-            stop,
-            handle: Some(handle),
-            path,
-            _slave: slave,
-        }
-    }
-
-    fn finish(mut self) -> SimController {
-        self.stop.store(true, Ordering::Relaxed);
-        self.handle.take().unwrap().join().unwrap()
-    }
-}
-
 #[test]
 fn a_flood_of_garbage_is_read_through_and_the_newest_sample_still_arrives() {
     let spec = SourceSpec {
         kind: SourceKind::FgfsGeneric,
-        port: free_udp_port(),
+        port: common::free_udp_port(),
     };
     let rx = Receiver::bind(&ReceiverConfig::loopback(spec)).unwrap();
     let (tx, samples) = crossbeam_channel::bounded(64);
@@ -667,7 +545,7 @@ fn a_flood_of_garbage_is_read_through_and_the_newest_sample_still_arrives() {
 fn bench_realtime_measures_the_network_path_beside_the_in_process_feed() {
     let out = tempfile::tempdir().unwrap();
     let script = common::script("c172x_turns.xml");
-    let p = Proc::spawn(&[
+    let p = bridge(&[
         "bench",
         "realtime",
         script.to_str().unwrap(),
@@ -706,16 +584,16 @@ fn bench_realtime_measures_the_network_path_beside_the_in_process_feed() {
 #[test]
 fn a_recorded_generic_feed_with_a_restart_is_a_trace_bridge_cue_scores() {
     let dir = tempfile::tempdir().unwrap();
-    let port = free_udp_port();
+    let port = common::free_udp_port();
     let rec_path = dir.path().join("flight.csv");
-    let mut rec = Proc::spawn(&[
+    let mut rec = bridge(&[
         "record",
         "--source",
         &format!("fgfs-generic:{port}"),
         "--out",
         rec_path.to_str().unwrap(),
     ]);
-    rec.wait_for("listening on udp");
+    rec.wait_stderr("listening on udp");
     let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
     let to = ("127.0.0.1", port);
     let line = |t: f64| {

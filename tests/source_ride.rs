@@ -13,16 +13,15 @@
 //! Waits poll `run.log` with generous deadlines that only bound a hung
 //! test; the sender's phases follow what the log says, not fixed sleeps.
 
-use bridge::config::CabinetConfig;
+mod common;
+
 use bridge::servo::protocol::ControllerMode;
-use bridge::servo::sim::{FaultPlan, SimConfig, SimController, SimServer};
-use bridge::servo::ServoConfig;
-use serialport::{SerialPort, TTYPort};
-use std::io::{BufRead, BufReader};
+use common::proc::Proc;
+use common::servo_sim::{tolerant_config, Sim};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::process::Command;
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -32,47 +31,6 @@ static SERIAL: Mutex<()> = Mutex::new(());
 
 /// The bound on any one wait (only a hung run reaches it).
 const PATIENCE: Duration = Duration::from_secs(60);
-
-/// The virtual controller on a pty, on its own thread (as tests/run.rs).
-struct Sim {
-    stop: Arc<AtomicBool>,
-    handle: Option<JoinHandle<SimController>>,
-    path: String,
-    _slave: TTYPort,
-}
-
-impl Sim {
-    fn start() -> Self {
-        let (mut master, slave) = TTYPort::pair().expect("open a pty pair");
-        master.set_timeout(Duration::from_millis(2)).unwrap();
-        let path = slave.name().expect("the pty has a path");
-        let servo = ServoConfig {
-            controller_watchdog_s: 1.0,
-            ..ServoConfig::default()
-        };
-        let model =
-            SimController::new(SimConfig::from_cabinet(&CabinetConfig::default(), &servo)).unwrap();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let handle = std::thread::spawn(move || {
-            let _ = bridge::rt::make_current_thread_realtime(70);
-            let mut server = SimServer::new(master, model, FaultPlan::default());
-            server.run_notifying(&s, |_| {}).unwrap();
-            server.model().clone()
-        });
-        Self {
-            stop,
-            handle: Some(handle),
-            path,
-            _slave: slave,
-        }
-    }
-
-    fn finish(mut self) -> SimController {
-        self.stop.store(true, Ordering::Relaxed);
-        self.handle.take().unwrap().join().unwrap()
-    }
-}
 
 /// What the test's sender does now.
 const FLY: u8 = 0;
@@ -151,78 +109,36 @@ fn generic(t: f64) -> Vec<u8> {
     format!("XM1,{t:.4},{p:.4},0,0,{ax:.4},0,-32.174,0,2,90,100,1000,0,0\n").into_bytes()
 }
 
-fn free_udp_port() -> u16 {
-    UdpSocket::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
 /// `bridge run --source fgfs-generic:PORT` on the pty, with thresholds
 /// tolerant of this test's controller thread being starved on a loaded
 /// machine (as tests/run.rs does); its stderr collected by a thread.
 struct Run {
-    child: Child,
-    err: Arc<Mutex<String>>,
-    reader: Option<JoinHandle<()>>,
+    proc: Proc,
     log: PathBuf,
 }
 
 impl Run {
     fn spawn(port: u16, pty: &str, dir: &Path, extra: &[&str]) -> Self {
-        let cfg = dir.join("tolerant.toml");
-        std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
+        let cfg = tolerant_config(dir);
         let out = dir.join("out");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
-            .args(["run", "--source", &format!("fgfs-generic:{port}")])
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_bridge"));
+        cmd.args(["run", "--source", &format!("fgfs-generic:{port}")])
             .args(["--port", pty])
             .arg("--config")
             .arg(&cfg)
             .arg("--out")
             .arg(&out)
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let stderr = child.stderr.take().unwrap();
-        let err = Arc::new(Mutex::new(String::new()));
-        let e = err.clone();
-        let reader = std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                let mut s = e.lock().unwrap();
-                s.push_str(&line);
-                s.push('\n');
-            }
-        });
+            .args(extra);
         let mut run = Self {
-            child,
-            err,
-            reader: Some(reader),
+            proc: Proc::spawn(cmd, PATIENCE),
             log: out.join("run.log"),
         };
-        run.wait_stderr("listening on udp");
+        run.proc.wait_stderr("listening on udp");
         run
     }
 
     fn log(&self) -> String {
         std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
-
-    fn wait_stderr(&mut self, text: &str) {
-        let t = Instant::now();
-        while !self.err.lock().unwrap().contains(text) {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                panic!("exited {s} before {text:?}: {}", self.err.lock().unwrap());
-            }
-            assert!(
-                t.elapsed() < PATIENCE,
-                "no {text:?}: {}",
-                self.err.lock().unwrap()
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
     }
 
     /// Waits until `run.log` has a line containing `text` after byte
@@ -234,11 +150,11 @@ impl Run {
             if let Some(at) = find_line(&log, from, text) {
                 return at;
             }
-            if let Some(s) = self.child.try_wait().unwrap() {
+            if let Some(s) = self.proc.child.try_wait().unwrap() {
                 panic!(
                     "exited {s} before `{text}` after byte {from} of run.log:\n{}\n{}",
                     self.log(),
-                    self.err.lock().unwrap()
+                    self.proc.stderr()
                 );
             }
             assert!(
@@ -250,23 +166,8 @@ impl Run {
     }
 
     /// Exit code, stdout, stderr.
-    fn finish(mut self) -> (i32, String, String) {
-        let t = Instant::now();
-        let status = loop {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                break s;
-            }
-            if t.elapsed() > PATIENCE {
-                let _ = self.child.kill();
-                panic!("hung: {}", self.err.lock().unwrap());
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        };
-        let mut out = String::new();
-        std::io::Read::read_to_string(self.child.stdout.as_mut().unwrap(), &mut out).unwrap();
-        self.reader.take().unwrap().join().unwrap();
-        let err = self.err.lock().unwrap().clone();
-        (status.code().unwrap_or(-1), out, err)
+    fn finish(self) -> (i32, String, String) {
+        self.proc.finish()
     }
 }
 
@@ -295,7 +196,7 @@ fn states(log: &str) -> Vec<&str> {
 fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let port = free_udp_port();
+    let port = common::free_udp_port();
     let sim = Sim::start();
     let t0 = Instant::now();
     let mut run = Run::spawn(
@@ -378,7 +279,7 @@ fn a_sender_that_pauses_stops_and_returns_pauses_parks_and_re_engages_the_seat()
 fn a_sender_that_starts_after_the_engage_window_still_engages_the_seat() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let port = free_udp_port();
+    let port = common::free_udp_port();
     let sim = Sim::start();
     let mut run = Run::spawn(port, &sim.path, dir.path(), &["--duration", "16"]);
     let sender = Sender::start(port, QUIET);

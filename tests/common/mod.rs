@@ -1,7 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod proc;
 pub mod pty;
+pub mod servo_sim;
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +18,29 @@ pub fn workspace_root() -> PathBuf {
 /// A scripted flight of ours, by file name.
 pub fn script(name: &str) -> PathBuf {
     workspace_root().join("scripts").join(name)
+}
+
+/// The whole number after `key ` in `text` (e.g. a count in a run's
+/// closing lines); panics when `key` is not there.
+pub fn number_after(text: &str, key: &str) -> u64 {
+    let tail = text
+        .split(&format!("{key} "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no `{key}` in {text}"));
+    tail.chars()
+        .take_while(|c| c.is_ascii_digit())
+        .collect::<String>()
+        .parse()
+        .unwrap()
+}
+
+/// A UDP port on loopback that was free a moment ago.
+pub fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
 }
 
 /// Compares a run's figures with a golden file's, recursively: numbers within
