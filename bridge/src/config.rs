@@ -700,6 +700,39 @@ pub const TABLES: [&str; 7] = [
     "platform", "limits", "axes", "cueing", "servo", "controls", "ride",
 ];
 
+/// Reads the configuration file at `path` and parses its text with
+/// `parse` (which names `path` in its errors); a file that cannot be read
+/// is [`ConfigError::Io`] naming it.
+pub(crate) fn read_file<T>(
+    path: &Path,
+    parse: impl FnOnce(&str, &Path) -> Result<T, ConfigError>,
+) -> Result<T, ConfigError> {
+    read_file_or(path, |path, source| ConfigError::Io { path, source }, parse)
+}
+
+/// [`read_file`] for a reader with its own error type: a file that cannot
+/// be read is `io(path, error)`.
+pub(crate) fn read_file_or<T, E>(
+    path: &Path,
+    io: impl FnOnce(PathBuf, std::io::Error) -> E,
+    parse: impl FnOnce(&str, &Path) -> Result<T, E>,
+) -> Result<T, E> {
+    let text = std::fs::read_to_string(path).map_err(|source| io(path.to_path_buf(), source))?;
+    parse(&text, path)
+}
+
+/// TOML text parsed into `T`; a parser error (it names the field and line)
+/// is [`ConfigError::Parse`] naming `path`.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
 /// The whole cabinet: mechanism, limits, motor units and cueing.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -718,11 +751,7 @@ impl CabinetConfig {
     /// Reads a cabinet file (fields it omits keep their defaults) and
     /// validates it.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_toml(&text, path)
+        read_file(path, Self::from_toml)
     }
 
     /// Parses and validates TOML text; `path` names it in errors. A
@@ -734,11 +763,7 @@ impl CabinetConfig {
 
     /// Reads a cabinet file with its `[servo]` table (defaults when absent).
     pub fn from_file_with_servo(path: &Path) -> Result<(Self, ServoConfig), ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_toml_with_servo(&text, path)
+        read_file(path, Self::from_toml_with_servo)
     }
 
     /// Parses and validates TOML text with its `[servo]` table.
@@ -746,11 +771,7 @@ impl CabinetConfig {
         text: &str,
         path: &Path,
     ) -> Result<(Self, ServoConfig), ConfigError> {
-        let parse = |e: toml::de::Error| ConfigError::Parse {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
-        let mut table: toml::Table = toml::from_str(text).map_err(parse)?;
+        let mut table: toml::Table = parse_toml(text, path)?;
         if let Some(k) = table.keys().find(|k| !TABLES.contains(&k.as_str())) {
             let line = text
                 .lines()
@@ -790,7 +811,12 @@ impl CabinetConfig {
                     })?;
             ride.validate()?;
         }
-        let cfg: Self = toml::Value::Table(table).try_into().map_err(parse)?;
+        let cfg: Self = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
         cfg.validate()?;
         servo.validate(&cfg)?;
         Ok((cfg, servo))
@@ -1018,14 +1044,7 @@ pub struct MotionProfile {
 impl MotionProfile {
     /// Reads a profile file.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        toml::from_str(&text).map_err(|e| ConfigError::Parse {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        read_file(path, parse_toml)
     }
 
     /// The profile of `aircraft` in `dir` (`dir/<aircraft>.toml`), if any.

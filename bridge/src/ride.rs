@@ -177,11 +177,7 @@ impl RideConfig {
     /// The `[ride]` table of a cabinet file (defaults when absent),
     /// validated; other tables are left to [`crate::config::CabinetConfig`].
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_toml(&text, path)
+        crate::config::read_file(path, Self::from_toml)
     }
 
     /// The `[ride]` table of TOML text (defaults when absent), validated;
@@ -191,7 +187,7 @@ impl RideConfig {
             path: path.to_path_buf(),
             message,
         };
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let mut table: toml::Table = crate::config::parse_toml(text, path)?;
         let cfg: Self = match table.remove("ride") {
             Some(v) => v
                 .try_into()

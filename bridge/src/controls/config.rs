@@ -162,11 +162,11 @@ impl ControlsConfig {
     /// # Errors
     /// [`ControlsError::Config`] naming the field and line.
     pub fn from_file(path: &Path) -> Result<Self, ControlsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ControlsError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_toml(&text, path)
+        crate::config::read_file_or(
+            path,
+            |path, source| ControlsError::Io { path, source },
+            Self::from_toml,
+        )
     }
 
     /// Parses the `[controls]` table of TOML text; `path` names it.
