@@ -23,11 +23,7 @@
 
 mod common;
 
-use bridge::flight::FlyOptions;
-use bridge::pipeline::{run, PipelineOptions};
 use bridge::report::{build, Report};
-use bridge::script::ScriptInfo;
-use cueing::Algorithm;
 use serde_json::{json, Value};
 
 /// Relative tolerance on each golden figure.
@@ -50,16 +46,8 @@ const SCRIPTS: [&str; 11] = [
 ];
 
 fn report(script: &str) -> Report {
-    let path = common::script(&format!("{script}.xml"));
-    let info = ScriptInfo::read(&path).unwrap();
-    let cabinet = common::cabinet_of(&info.aircraft);
     let out = tempfile::tempdir().unwrap();
-    let opts = PipelineOptions {
-        fly: FlyOptions::new(&path, out.path()),
-        cabinet,
-        algorithms: vec![Algorithm::Roma, Algorithm::Clwf],
-    };
-    let result = run(&opts, |_| {}).unwrap();
+    let (result, cabinet) = common::fly_pipeline(&format!("{script}.xml"), out.path());
     build(&result, &cabinet)
 }
 

@@ -12,11 +12,7 @@
 
 mod common;
 
-use bridge::flight::FlyOptions;
-use bridge::pipeline::{run, PipelineOptions};
 use bridge::report::{build, write};
-use bridge::script::ScriptInfo;
-use cueing::Algorithm;
 use serde_json::Value;
 use std::collections::HashMap;
 
@@ -99,16 +95,8 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn onset_errors_in_report_json_match_a_recomputation_from_ticks_csv() {
     let script = "c172x_rudder_kicks";
-    let path = common::script(&format!("{script}.xml"));
-    let info = ScriptInfo::read(&path).unwrap();
-    let cabinet = common::cabinet_of(&info.aircraft);
     let out = tempfile::tempdir().unwrap();
-    let opts = PipelineOptions {
-        fly: FlyOptions::new(&path, out.path()),
-        cabinet,
-        algorithms: vec![Algorithm::Roma, Algorithm::Clwf],
-    };
-    let result = run(&opts, |_| {}).unwrap();
+    let (result, cabinet) = common::fly_pipeline(&format!("{script}.xml"), out.path());
     write(&build(&result, &cabinet), out.path()).unwrap();
 
     let report: Value =

@@ -4,8 +4,7 @@
 mod common;
 
 use bridge::config::CabinetConfig;
-use bridge::flight::FlyOptions;
-use bridge::pipeline::{run, run_trace, PipelineOptions, PipelineResult};
+use bridge::pipeline::{run_trace, PipelineResult};
 use bridge::script::ScriptInfo;
 use bridge::trace::read_vehicle_csv;
 use cueing::Algorithm;
@@ -27,12 +26,7 @@ fn cabinet_for(script: &str) -> CabinetConfig {
 }
 
 fn fly(script: &str, out: &Path) -> PipelineResult {
-    let opts = PipelineOptions {
-        fly: FlyOptions::new(common::script(script), out),
-        cabinet: cabinet_for(script),
-        algorithms: vec![Algorithm::Roma, Algorithm::Clwf],
-    };
-    run(&opts, |_| {}).unwrap()
+    common::fly_pipeline(script, out).0
 }
 
 #[test]

@@ -91,3 +91,25 @@ pub fn cabinet_of(aircraft: &str) -> bridge::config::CabinetConfig {
         None => CabinetConfig::default(),
     }
 }
+
+/// The pipeline (ROMA and CLWF) on our scripted flight `file` with its
+/// aircraft's cabinet ([`cabinet_of`]), writing into `out`: the result and
+/// that cabinet.
+pub fn fly_pipeline(
+    file: &str,
+    out: &Path,
+) -> (
+    bridge::pipeline::PipelineResult,
+    bridge::config::CabinetConfig,
+) {
+    use bridge::pipeline::{run, PipelineOptions};
+    let path = script(file);
+    let info = bridge::script::ScriptInfo::read(&path).unwrap();
+    let cabinet = cabinet_of(&info.aircraft);
+    let opts = PipelineOptions {
+        fly: bridge::flight::FlyOptions::new(&path, out),
+        cabinet,
+        algorithms: vec![cueing::Algorithm::Roma, cueing::Algorithm::Clwf],
+    };
+    (run(&opts, |_| {}).unwrap(), cabinet)
+}

@@ -362,27 +362,25 @@ impl<const N: usize> Jet<N> {
     }
 }
 
-impl<const N: usize> Add for Jet<N> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        let mut c = self.0;
-        for (x, y) in c.iter_mut().zip(o.0) {
-            *x += y;
+/// `Add` and `Sub` of two jets: coefficient by coefficient.
+macro_rules! jet_elementwise {
+    ($($op:ident, $f:ident, $assign:tt;)*) => {$(
+        impl<const N: usize> $op for Jet<N> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let mut c = self.0;
+                for (x, y) in c.iter_mut().zip(o.0) {
+                    *x $assign y;
+                }
+                Jet(c)
+            }
         }
-        Jet(c)
-    }
+    )*};
 }
-impl<const N: usize> Sub for Jet<N> {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        let mut c = self.0;
-        for (x, y) in c.iter_mut().zip(o.0) {
-            *x -= y;
-        }
-        Jet(c)
-    }
+jet_elementwise! {
+    Add, add, +=;
+    Sub, sub, -=;
 }
 impl<const N: usize> Mul for Jet<N> {
     type Output = Self;
