@@ -53,6 +53,12 @@ fn stop_point(now: f64, next: f64, a: f64) -> f64 {
     }
 }
 
+/// Whether `a` and `b` have the same ends, bit for bit (rad).
+#[inline]
+fn same_bits(a: &Interval, b: &Interval) -> bool {
+    a.lo.to_bits() == b.lo.to_bits() && a.hi.to_bits() == b.hi.to_bits()
+}
+
 /// One axis's ROMA data for the step.
 ///
 /// Compact on purpose (it is copied with every step's output): the
@@ -361,7 +367,9 @@ impl Cueing {
             let both = ws
                 .pitch_interval_at(&yaw_at, &roll_at(lo))
                 .intersect(&ws.pitch_interval_at(&yaw_at, &roll_at(hi)));
-            if !both.is_empty() {
+            // The same interval (a box workspace, or roll not mattering)
+            // gives the same answer bit for bit: skip solving it again.
+            if !both.is_empty() && !same_bits(&both, &iv_here) {
                 (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], both, pr_rate[0], roma);
             }
         }
