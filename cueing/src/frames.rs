@@ -225,6 +225,7 @@ impl MotionInput {
     }
 
     /// Whether every component is finite.
+    #[inline]
     pub fn is_finite(&self) -> bool {
         self.specific_force.iter().all(|v| v.is_finite())
             && self.angular_velocity.iter().all(|v| v.is_finite())

@@ -430,7 +430,7 @@ impl Cueing {
 
     /// ROMA + AWF for pitch (`i = 1`) or roll (`i = 2`); `onset` is the signed
     /// angular-acceleration demand times ℓ (pitch `+â_x`, roll `−â_y`), m/s².
-    #[inline]
+    #[inline(always)]
     fn axis(
         &self,
         i: usize,

@@ -260,7 +260,7 @@ impl TiltLimiter {
     }
 
     /// Advances one period toward `u` (rad); returns the limited output, rad.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, u: f64) -> f64 {
         let drift = self.last_target.map_or(0.0, |p| u - p);
         self.last_target = Some(u);
