@@ -356,17 +356,16 @@ impl Cueing {
                 (coast - reach).min(r).min(s_lo).min(s_hi),
                 (coast + reach).max(r).max(s_lo).max(s_hi),
             );
-            // An end that is the current roll shares its sine and cosine.
-            let roll_at = |x: f64| {
+            // An end that is the current roll has the interval already
+            // computed (the same query, so the same bits): reuse it.
+            let iv_at = |x: f64| {
                 if x.to_bits() == r.to_bits() {
-                    here.roll.clone()
+                    iv_here
                 } else {
-                    Angle::new(x)
+                    ws.pitch_interval_at(&yaw_at, &Angle::new(x))
                 }
             };
-            let both = ws
-                .pitch_interval_at(&yaw_at, &roll_at(lo))
-                .intersect(&ws.pitch_interval_at(&yaw_at, &roll_at(hi)));
+            let both = iv_at(lo).intersect(&iv_at(hi));
             // The same interval (a box workspace, or roll not mattering)
             // gives the same answer bit for bit: skip solving it again.
             if !both.is_empty() && !same_bits(&both, &iv_here) {
