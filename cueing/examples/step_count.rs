@@ -59,7 +59,9 @@ fn mix(h: &mut u64, o: &CueingOutput) {
 fn main() {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "roma".into());
-    let n: usize = args.next().map_or(100_000, |s| s.parse().expect("step count"));
+    let n: usize = args
+        .next()
+        .map_or(100_000, |s| s.parse().expect("step count"));
     let mut p = CueingParams::default();
     match name.as_str() {
         "roma" => p.algorithm = Algorithm::Roma,
