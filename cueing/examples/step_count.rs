@@ -3,7 +3,8 @@
 //! every output bit so two builds can be compared for bit-identity.
 //!
 //! `cargo run --release -p cueing --example step_count -- roma 100000`
-//! (algorithms: `roma`, `roma_accel`, `clwf`, `roma_perceptual`).
+//! (algorithms: `roma`, `roma_accel`, `clwf`, `roma_perceptual`; a third
+//! argument `bare` skips the checksum, for timing the steps alone).
 
 use cueing::frames::{MotionInput, Vec3, G0};
 use cueing::{Algorithm, BoxWorkspace, Cueing, CueingOutput, CueingParams};
@@ -74,9 +75,16 @@ fn main() {
     let data = inputs();
     let mut cue = Cueing::new(p).expect("default parameters are valid");
     let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for k in 0..n {
-        let o = cue.step(black_box(&data[k & 1023]), &ws);
-        mix(&mut h, black_box(&o));
+    if args.next().as_deref() == Some("bare") {
+        // Steps only (for timing): no checksum work between them.
+        for k in 0..n {
+            black_box(cue.step(black_box(&data[k & 1023]), &ws));
+        }
+    } else {
+        for k in 0..n {
+            let o = cue.step(black_box(&data[k & 1023]), &ws);
+            mix(&mut h, black_box(&o));
+        }
     }
     println!("{name} {n} steps checksum {h:016x}");
 }
