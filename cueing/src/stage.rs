@@ -53,6 +53,12 @@ fn stop_point(now: f64, next: f64, a: f64) -> f64 {
     }
 }
 
+/// Whether `a` and `b` have the same ends, bit for bit (rad).
+#[inline]
+fn same_bits(a: &Interval, b: &Interval) -> bool {
+    a.lo.to_bits() == b.lo.to_bits() && a.hi.to_bits() == b.hi.to_bits()
+}
+
 /// One axis's ROMA data for the step.
 ///
 /// Compact on purpose (it is copied with every step's output): the
@@ -350,18 +356,19 @@ impl Cueing {
                 (coast - reach).min(r).min(s_lo).min(s_hi),
                 (coast + reach).max(r).max(s_lo).max(s_hi),
             );
-            // An end that is the current roll shares its sine and cosine.
-            let roll_at = |x: f64| {
+            // An end that is the current roll has the interval already
+            // computed (the same query, so the same bits): reuse it.
+            let iv_at = |x: f64| {
                 if x.to_bits() == r.to_bits() {
-                    here.roll.clone()
+                    iv_here
                 } else {
-                    Angle::new(x)
+                    ws.pitch_interval_at(&yaw_at, &Angle::new(x))
                 }
             };
-            let both = ws
-                .pitch_interval_at(&yaw_at, &roll_at(lo))
-                .intersect(&ws.pitch_interval_at(&yaw_at, &roll_at(hi)));
-            if !both.is_empty() {
+            let both = iv_at(lo).intersect(&iv_at(hi));
+            // The same interval (a box workspace, or roll not mattering)
+            // gives the same answer bit for bit: skip solving it again.
+            if !both.is_empty() && !same_bits(&both, &iv_here) {
                 (pitch, dp) = self.axis(1, cl.command[1], cl.onset[0], both, pr_rate[0], roma);
             }
         }
@@ -422,7 +429,7 @@ impl Cueing {
 
     /// ROMA + AWF for pitch (`i = 1`) or roll (`i = 2`); `onset` is the signed
     /// angular-acceleration demand times ℓ (pitch `+â_x`, roll `−â_y`), m/s².
-    #[inline]
+    #[inline(always)]
     fn axis(
         &self,
         i: usize,
