@@ -22,6 +22,7 @@ pub mod perceptual;
 pub mod pose_limiter;
 pub mod roma;
 pub mod stage;
+pub mod tilt_return;
 pub mod washout;
 
 pub use bounds::{BoxWorkspace, Interval, Workspace};

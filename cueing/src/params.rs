@@ -254,6 +254,36 @@ impl Default for PerceptualParams {
     }
 }
 
+/// The tilt return that knows the force is gone (docs/design.md §5.5,
+/// [`crate::tilt_return`]): a named option of the ROMA chain, off by
+/// default. When `enabled`, `roma` and `roma-accel` let the tilt return
+/// toward home faster than `tilt.rate_limit_rad_s` while the tilt it still
+/// holds beyond its target renders a force above the otoliths' threshold;
+/// `clwf` (the classical baseline) keeps the plain rate limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TiltReturnParams {
+    /// Whether the ROMA chain uses it. Default false.
+    pub enabled: bool,
+    /// Weight `w` of the false force against the felt rotation,
+    /// dimensionless (validated ≥ 0; 0 gives the plain rate limit). Default 1:
+    /// both normalised by their thresholds, as the perception score weighs them.
+    pub force_weight: f64,
+    /// Cap on the return rate, rad/s (validated finite and at least
+    /// `tilt.rate_limit_rad_s`). Default 6°/s.
+    pub max_rate_rad_s: f64,
+}
+
+impl Default for TiltReturnParams {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            force_weight: 1.0,
+            max_rate_rad_s: 6f64.to_radians(),
+        }
+    }
+}
+
 /// Bounds the cueing imposes on the commanded cockpit angles beyond the
 /// workspace's position intervals.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -348,6 +378,9 @@ pub struct CueingParams {
     pub washout: WashoutParams,
     /// The perceptual rotation washout of the ROMA chain (off by default).
     pub perceptual: PerceptualParams,
+    /// The ROMA chain's tilt return that knows the force is gone (off by
+    /// default).
+    pub tilt_return: TiltReturnParams,
 }
 
 impl Default for CueingParams {
@@ -365,6 +398,7 @@ impl Default for CueingParams {
             limits: LimitParams::default(),
             washout: WashoutParams::default(),
             perceptual: PerceptualParams::default(),
+            tilt_return: TiltReturnParams::default(),
         }
     }
 }
@@ -520,6 +554,15 @@ impl CueingParams {
             });
         }
         positive("perceptual.return_rate_rad_s", pw.return_rate_rad_s)?;
+        let tr = &self.tilt_return;
+        non_negative("tilt_return.force_weight", tr.force_weight)?;
+        if !(tr.max_rate_rad_s.is_finite() && tr.max_rate_rad_s >= self.tilt.rate_limit_rad_s) {
+            return Err(ParamError::Invalid {
+                field: "tilt_return.max_rate_rad_s",
+                value: tr.max_rate_rad_s,
+                reason: "must be finite and at least tilt.rate_limit_rad_s",
+            });
+        }
         Ok(())
     }
 }

@@ -11,6 +11,7 @@ use crate::params::TILT_ONSET_THRESHOLD_MPS2;
 use crate::params::{Algorithm, CueingParams, ParamError};
 use crate::perceptual::PerceptualWashout;
 use crate::roma::braking_step;
+use crate::tilt_return::TiltReturn;
 
 /// What the classical washout produces from one input sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -91,7 +92,13 @@ impl Clwf {
             TiltLimiter::new(p.tilt.rate_limit_rad_s, p.tilt.accel_limit_for(l), t)
                 .map_err(f("tilt.accel_limit_rad_s2"))
         };
-        let tilt = [tilt(p.head_height_pitch_m)?, tilt(p.head_height_roll_m)?];
+        let mut tilt = [tilt(p.head_height_pitch_m)?, tilt(p.head_height_roll_m)?];
+        // An option of the ROMA chain, like the perceptual washout
+        // (docs/design.md §5.5); the classical CLWF keeps the plain limit.
+        if p.tilt_return.enabled && p.algorithm != Algorithm::Clwf {
+            let ret = TiltReturn::new(&p.tilt_return, p.tilt.rate_limit_rad_s);
+            tilt = tilt.map(|l| l.with_return(ret));
+        }
         let hp_pr = HighPass2::new(
             p.rotation.pitch_roll_hp_freq_rad_s,
             p.rotation.hp_damping,
@@ -235,6 +242,10 @@ pub struct TiltLimiter {
     v: f64,
     /// Last target, rad (`None` before the first step).
     last_target: Option<f64>,
+    /// The return-rate law of docs/design.md §5.5, when the option is on.
+    ret: Option<TiltReturn>,
+    /// Period `T`, s.
+    period: f64,
 }
 
 impl TiltLimiter {
@@ -256,7 +267,18 @@ impl TiltLimiter {
             y: 0.0,
             v: 0.0,
             last_target: None,
+            ret: None,
+            period,
         })
+    }
+
+    /// The same limiter with the tilt return of docs/design.md §5.5: while
+    /// the tilt returns toward home its rate bound is `ret`'s
+    /// ([`TiltReturn::rate_bound`]) instead of the fixed one; the
+    /// acceleration bound is unchanged.
+    pub fn with_return(mut self, ret: TiltReturn) -> Self {
+        self.ret = Some(ret);
+        self
     }
 
     /// Advances one period toward `u` (rad); returns the limited output, rad.
@@ -270,7 +292,11 @@ impl TiltLimiter {
         // after moving with it is 0 and the output lands on the target.
         let rest = (u - self.y) - drift;
         let pull = braking_step(rest.abs(), self.accel_step).copysign(rest);
-        let want = (drift + pull).clamp(-self.max_step, self.max_step);
+        let r = match &self.ret {
+            None => self.max_step,
+            Some(ret) => ret.rate_bound(self.y, u) * self.period,
+        };
+        let want = (drift + pull).clamp(-r, r);
         let a = self.accel_step;
         let v = want.clamp(self.v - a, self.v + a);
         self.y += v;
