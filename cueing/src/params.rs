@@ -270,7 +270,7 @@ pub struct TiltReturnParams {
     /// both normalised by their thresholds, as the perception score weighs them.
     pub force_weight: f64,
     /// Cap on the return rate, rad/s (validated finite and at least
-    /// `tilt.rate_limit_rad_s`). Default 6°/s.
+    /// `tilt.rate_limit_rad_s`). Default 10°/s.
     pub max_rate_rad_s: f64,
 }
 
@@ -279,7 +279,7 @@ impl Default for TiltReturnParams {
         Self {
             enabled: false,
             force_weight: 1.0,
-            max_rate_rad_s: 6f64.to_radians(),
+            max_rate_rad_s: 10f64.to_radians(),
         }
     }
 }

@@ -21,9 +21,13 @@
 //! u* = √(1 + w·F²),   F = max(0, g·x − f_th) / f_th
 //! ```
 //!
-//! with `x` the tilt's excess over its target on its own side of home (`|θ| −
-//! |u|` while the target has the tilt's sign, `|θ|` when it is on the other
-//! side or zero), `f_th` = [`TILT_ONSET_THRESHOLD_MPS2`] and `w` =
+//! with `x` the tilt's excess over `u/k_s` on its own side of home (`|θ| −
+//! |u/k_s|` while the target `u = k_s·f_lp/g` has the tilt's sign, `|θ|` when
+//! it is on the other side or zero): `u/k_s` is the tilt whose `g·θ` is the
+//! aircraft's whole sustained force, so only the tilt beyond it renders a
+//! force the aircraft does not have (with `k_s < 1` a tilt between `u` and
+//! `u/k_s` still renders less than the aircraft has, and returns at `ω₀`).
+//! `f_th` = [`TILT_ONSET_THRESHOLD_MPS2`] and `w` =
 //! `force_weight`. The rate bound of a returning tilt is `min(ω_max, ω₀·u*)`:
 //! the larger the false force, the faster it goes, and as the excess falls
 //! under `f_th/g` (1° at 0.17 m/s²) the bound is back at `ω₀`, so the return
@@ -42,7 +46,7 @@ use crate::params::{TiltReturnParams, TILT_ONSET_THRESHOLD_MPS2};
 /// use cueing::params::TiltReturnParams;
 /// use cueing::tilt_return::TiltReturn;
 /// let p = TiltReturnParams { enabled: true, ..TiltReturnParams::default() };
-/// let r = TiltReturn::new(&p, 2f64.to_radians());
+/// let r = TiltReturn::new(&p, 2f64.to_radians(), 1.0);
 /// // Tilting out (target beyond the tilt): the plain limit.
 /// assert_eq!(r.rate_bound(0.01, 0.05), 2f64.to_radians());
 /// // Returning from 5° to a target of 0: faster than the plain limit.
@@ -56,21 +60,27 @@ pub struct TiltReturn {
     max_rate: f64,
     /// Weight `w`, dimensionless.
     force_weight: f64,
+    /// `1/k_s`, dimensionless: the target over `k_s` is the tilt that
+    /// renders the aircraft's whole force.
+    inv_ks: f64,
 }
 
 impl TiltReturn {
     /// The law for the validated `p` over the plain tilt-rate limit
-    /// `base_rate` (rad/s).
-    pub fn new(p: &TiltReturnParams, base_rate: f64) -> Self {
+    /// `base_rate` (rad/s), for the tilt scale `ks` (dimensionless,
+    /// `tilt.ks`).
+    pub fn new(p: &TiltReturnParams, base_rate: f64, ks: f64) -> Self {
         Self {
             base_rate,
             max_rate: p.max_rate_rad_s.max(base_rate),
             force_weight: p.force_weight,
+            // With k_s = 0 every target is 0 and the scale does not matter.
+            inv_ks: if ks > 0.0 { 1.0 / ks } else { 1.0 },
         }
     }
 
-    /// The tilt's excess over its target `target` on its own side of home,
-    /// rad (0 when the tilt is not returning toward home).
+    /// The tilt's excess over `target` on its own side of home, rad (0 when
+    /// the tilt is not returning toward home).
     #[inline]
     pub fn excess(theta: f64, target: f64) -> f64 {
         // Returning: the error points toward home.
@@ -89,7 +99,9 @@ impl TiltReturn {
     /// otherwise (module doc).
     #[inline]
     pub fn rate_bound(&self, theta: f64, target: f64) -> f64 {
-        let x = Self::excess(theta, target);
+        // Only the tilt beyond what renders the aircraft's whole force
+        // (`target/k_s`) is a force the aircraft does not have.
+        let x = Self::excess(theta, target * self.inv_ks);
         let f = (G0 * x - TILT_ONSET_THRESHOLD_MPS2).max(0.0) / TILT_ONSET_THRESHOLD_MPS2;
         if f == 0.0 {
             return self.base_rate;
@@ -109,7 +121,7 @@ mod tests {
             force_weight: w,
             max_rate_rad_s: 8f64.to_radians(),
         };
-        TiltReturn::new(&p, 2f64.to_radians())
+        TiltReturn::new(&p, 2f64.to_radians(), 1.0)
     }
 
     #[test]
@@ -142,6 +154,18 @@ mod tests {
             last = r;
         }
         assert_eq!(last, 8f64.to_radians());
+        // With k_s = 0.5 a tilt of 3° toward a target of 1.5° renders the
+        // aircraft's whole force: no excess, the plain limit.
+        let half = TiltReturn::new(
+            &TiltReturnParams {
+                enabled: true,
+                ..Default::default()
+            },
+            w0,
+            0.5,
+        );
+        assert_eq!(half.rate_bound(x, 0.5 * x), w0);
+        assert!(half.rate_bound(x, 0.1 * x) > w0);
         // Weight 0: always the plain limit.
         assert_eq!(law(0.0).rate_bound(0.2, 0.0), w0);
     }

@@ -96,7 +96,7 @@ impl Clwf {
         // An option of the ROMA chain, like the perceptual washout
         // (docs/design.md §5.5); the classical CLWF keeps the plain limit.
         if p.tilt_return.enabled && p.algorithm != Algorithm::Clwf {
-            let ret = TiltReturn::new(&p.tilt_return, p.tilt.rate_limit_rad_s);
+            let ret = TiltReturn::new(&p.tilt_return, p.tilt.rate_limit_rad_s, p.tilt.ks);
             tilt = tilt.map(|l| l.with_return(ret));
         }
         let hp_pr = HighPass2::new(
