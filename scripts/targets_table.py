@@ -3,6 +3,7 @@
 
 Usage (from the repository root, after `cargo build --release -p bridge`):
     python3 scripts/targets_table.py [--bridge PATH] [--out DIR] [--reuse] [--set train|heldout]
+                                     [--roma-from DIR]
 
 For each flight it runs `bridge fly SCRIPT --cueing all --out DIR/NAME` (or, with
 --reuse, reads a report.json already there) and prints one markdown table per set:
@@ -18,6 +19,11 @@ A target is marked `y` (met), `n` (missed) or `-` (impossible on this seat: even
 the oracle MPC misses it there; for F, both the oracle and the still seat
 miss it; for M, not applicable). It only reads what the
 bridge writes.
+
+--roma-from DIR takes the `roma` seat from DIR/NAME/report.json (a `bridge fly
+--cueing roma` run) and every other seat from --out: a change to ROMA alone
+(which moves neither CLWF, the still seat nor the MPCs) is then scored without
+flying the MPCs again.
 """
 import argparse
 import json
@@ -53,6 +59,7 @@ def main():
     ap.add_argument('--out', default=os.path.join('out', 'targets'))
     ap.add_argument('--reuse', action='store_true', help='read existing reports, fly nothing')
     ap.add_argument('--set', choices=('train', 'heldout'))
+    ap.add_argument('--roma-from', help='take the roma seat from DIR/NAME/report.json')
     a = ap.parse_args()
     flights = tomllib.load(open(os.path.join('scripts', 'flights.toml'), 'rb'))['flight']
     totals = {}
@@ -74,6 +81,11 @@ def main():
                     continue
             rep = json.load(open(os.path.join(out, 'report.json')))
             segs = rep['segments'] or [rep['whole_flight']]
+            if a.roma_from:
+                new = json.load(open(os.path.join(a.roma_from, name, 'report.json')))
+                for seg, nseg in zip(segs, new['segments'] or [new['whole_flight']]):
+                    assert seg['name'] == nseg['name'], (name, seg['name'], nseg['name'])
+                    seg['seats'] = [x for x in seg['seats'] if x.get('seat') != 'roma'] + [seat(nseg, 'roma')]
             for seg in segs:
                 sc = {n: score(seg, n) for n in SEATS}
                 fr, fs, fo = (false_pct(seg, n) for n in ('roma', 'still', 'mpc-oracle'))
