@@ -9,6 +9,10 @@
 //!   exit 0. The order of those lines in `run.log` is asserted.
 //! * A sender that starts 5 s after the run (longer than the 3 s engage
 //!   window): the run waits for its first packet, then engages.
+//! * `--feed-lost hold`: while the sender is away the seat washes out and
+//!   holds at neutral with the drives on (never parks) and resumes when it
+//!   is back; `run.log` says the sender stopped and came back; `--duration`
+//!   ends the run parked, confirmed by the controller.
 //!
 //! Waits poll `run.log` with generous deadlines that only bound a hung
 //! test; the sender's phases follow what the log says, not fixed sleeps.
@@ -310,5 +314,78 @@ fn a_sender_that_starts_after_the_engage_window_still_engages_the_seat() {
         "{log}"
     );
     assert!(out.contains("park confirmed by the controller"), "{out}");
+    assert_eq!(model.faults(), 0);
+}
+
+#[test]
+fn a_held_seat_stays_engaged_at_neutral_while_the_sender_is_away() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let port = common::free_udp_port();
+    let sim = Sim::start();
+    let mut run = Run::spawn(
+        port,
+        &sim.path,
+        dir.path(),
+        &["--duration", "16", "--feed-lost", "hold"],
+    );
+    let sender = Sender::start(port, FLY);
+    // 1. Flying: the seat engages and runs.
+    let at = run.wait_log(0, "state Running");
+    std::thread::sleep(Duration::from_millis(1000));
+    // 2. The sender stops: washout, then held at neutral.
+    sender.set(QUIET);
+    let quiet_from = at;
+    let at = run.wait_log(at, "ride the sender stopped sending");
+    let at = run.wait_log(at, "ride holding at neutral");
+    std::thread::sleep(Duration::from_millis(1500));
+    // 3. It comes back: running again, without a park.
+    sender.set(FLY);
+    let at = run.wait_log(at, "ride the sender is sending again");
+    let at = run.wait_log(at, "ride feed back");
+    let back_from = at;
+    let at = run.wait_log(at, "state Running");
+    // 4. The duration ends the run: parked.
+    let (code, out, err) = run.finish();
+    let sent = sender.finish();
+    let model = sim.finish();
+    let log = std::fs::read_to_string(dir.path().join("out/run.log")).unwrap();
+    println!("sent {sent} datagrams\n{out}\n{log}");
+    assert_eq!(code, 0, "{out}\n{err}\n{log}");
+    // While the sender was away: washed out (stale or lost, whichever came
+    // first), held at neutral, nothing parked.
+    // (A starved sender thread may have been stale for a moment before.)
+    let away = states(&log[quiet_from..back_from]);
+    assert!(
+        away.ends_with(&["Washout (FeedStale)", "PausedNeutral (FeedStale)"])
+            || away.ends_with(&["Washout (FeedLost)", "PausedNeutral (FeedLost)"]),
+        "{log}"
+    );
+    assert!(!away.iter().any(|s| s.starts_with("Park")), "{log}");
+    // The soft start from neutral may end on its first tick.
+    let back = states(&log[back_from..at]);
+    assert!(
+        back.iter()
+            .all(|s| s.starts_with("Engaging") || s.starts_with("Running")),
+        "{log}"
+    );
+    // After the last Running: only the duration's park.
+    let after = states(&log[at..]);
+    assert_eq!(after, ["Parking (Shutdown)", "Parked (Shutdown)"], "{log}");
+    assert_eq!(
+        states(&log)
+            .iter()
+            .filter(|s| s.starts_with("Parked"))
+            .count(),
+        1,
+        "parked only at the end: {log}"
+    );
+    assert!(out.contains("ended Parked"), "{out}");
+    assert!(out.contains("park confirmed by the controller"), "{out}");
+    assert!(
+        matches!(model.mode(), ControllerMode::Parked | ControllerMode::Idle),
+        "{:?}: {out}",
+        model.mode()
+    );
     assert_eq!(model.faults(), 0);
 }
