@@ -9,7 +9,8 @@
 //!   loopback port and a CSV output of the same run; `bridge record`
 //!   receives it and its pilot accelerations and body rates match JSBSim's
 //!   CSV within f32 precision; then `bridge run --source fgfs-native` on the
-//!   same feed drives the virtual controller on a pty and ends parked. When
+//!   same feed drives the `bridge servo-sim` program (the virtual
+//!   controller on a pty, as its own process) and ends parked. When
 //!   the packages cannot be had, the test says why and fails if `CI` is set.
 //! * the allow list on a socket bound to 0.0.0.0, with a datagram from the
 //!   machine's own non-loopback address (skipped with a message when it has
@@ -24,7 +25,6 @@ mod common;
 use bridge::source::receiver::{Receiver, ReceiverConfig};
 use bridge::source::{SourceKind, SourceSpec};
 use common::proc::Proc;
-use common::servo_sim::Sim;
 use sha2::{Digest, Sha256};
 use std::net::{IpAddr, Ipv4Addr, UdpSocket};
 use std::path::{Path, PathBuf};
@@ -350,9 +350,10 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         "{out}"
     );
 
-    // 2. bridge run --source fgfs-native on the same feed drives servo-sim
-    //    and ends parked.
-    let sim = Sim::start();
+    // 2. bridge run --source fgfs-native on the same feed drives the
+    //    `bridge servo-sim` program (a 1 s watchdog: its thread can be
+    //    starved on a loaded machine) and ends parked.
+    let mut servo_sim = ServoSim::start();
     let cfg = dir.path().join("tolerant.toml");
     std::fs::write(&cfg, "[servo]\nmax_unacked = 100\n").unwrap();
     let run_dir = dir.path().join("run");
@@ -363,7 +364,7 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         "--native-time-resolution",
         "0.001",
         "--port",
-        &sim.path,
+        &servo_sim.path,
         "--config",
         cfg.to_str().unwrap(),
         "--duration",
@@ -374,7 +375,7 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
     run.wait_stderr("listening on udp");
     fly_jsbsim(&jsb, dir.path(), port, 9.0);
     let (code, out, err) = run.finish();
-    let model = sim.finish();
+    let sim_exit = servo_sim.interrupt();
     let log = std::fs::read_to_string(run_dir.join("run.log")).unwrap();
     println!("{out}\n{log}");
     assert_eq!(code, 0, "{out}\n{err}");
@@ -388,14 +389,60 @@ fn jsbsim_flightgear_output_is_recorded_as_jsbsim_wrote_it_and_flies_the_seat() 
         out.contains("source: ") && !out.contains(" 0 samples"),
         "{out}"
     );
-    // The controller itself is at rest with its drives released.
-    use bridge::servo::protocol::ControllerMode;
+    // The controller program's own last word: at rest with its drives
+    // released, no fault bit.
     assert!(
-        matches!(model.mode(), ControllerMode::Parked | ControllerMode::Idle),
-        "{:?}: {out}",
-        model.mode()
+        out.contains("controller last reported: mode Parked, faults 0x0000")
+            || out.contains("controller last reported: mode Idle, faults 0x0000"),
+        "{out}"
     );
-    assert_eq!(model.faults(), 0);
+    assert!(
+        sim_exit.success(),
+        "servo-sim exits 0 on SIGINT: {sim_exit:?}"
+    );
+}
+
+/// The `bridge servo-sim --print-pty` program, killed if a test fails
+/// before it is interrupted.
+struct ServoSim {
+    child: std::process::Child,
+    /// The pseudo-terminal it serves (`--port` of `bridge run`).
+    path: String,
+}
+
+impl ServoSim {
+    fn start() -> Self {
+        use std::io::BufRead;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bridge"))
+            .args(["servo-sim", "--print-pty", "--watchdog-s", "1.0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let path = line.trim().to_string();
+        assert!(path.starts_with("/dev/"), "servo-sim printed {path:?}");
+        Self { child, path }
+    }
+
+    /// SIGINT, then its exit status.
+    fn interrupt(&mut self) -> std::process::ExitStatus {
+        let kill = Command::new("kill")
+            .args(["-INT", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        common::proc::wait_status(&mut self.child, PATIENCE)
+    }
+}
+
+impl Drop for ServoSim {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
 
 /// The machine's own non-loopback IPv4 address, if it has one.

@@ -30,6 +30,22 @@ pub fn wait(mut child: Child, patience: Duration) -> (i32, String, String) {
     }
 }
 
+/// Waits for `child` to end, polling, and returns its exit status; kills
+/// it and panics after `patience`.
+pub fn wait_status(child: &mut Child, patience: Duration) -> std::process::ExitStatus {
+    let t = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if t.elapsed() > patience {
+            let _ = child.kill();
+            panic!("the child did not end");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// A child with its stderr collected by a thread; every wait is bounded by
 /// `patience`.
 pub struct Proc {
