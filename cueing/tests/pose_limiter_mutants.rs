@@ -131,10 +131,13 @@ fn the_accessors_report_what_it_was_built_with() {
     assert!((c.turntable - m.turntable).abs() < 1e-12, "{c:?} vs {m:?}");
 }
 
-/// A jump on one axis, either way, with the sliders fast enough that only
-/// the pose bounds bind: the first tick moves exactly `α·T²`, the motion
-/// reaches the rate bound `ω` and never exceeds it or `α`, and ends at the
-/// goal with the target sent unchanged.
+/// A jump on one axis, either way, then back past the start to half the
+/// jump the other side (so the path starts where the pose is not zero and
+/// points back across it), with the sliders fast enough that only the pose
+/// bounds bind: each leg's first tick from rest moves exactly `α·T²`, the
+/// motion reaches the rate bound `ω` and never exceeds it or `α`, the other
+/// axes never move, and each leg ends at its goal with the target sent
+/// unchanged.
 #[test]
 fn a_jump_either_way_runs_at_exactly_the_pose_bounds() {
     let (x, lims) = seat_with(2.0, 60.0);
@@ -153,50 +156,101 @@ fn a_jump_either_way_runs_at_exactly_the_pose_bounds() {
         (2, -0.1),
     ] {
         let mut pl = PoseLimiter::new(x, lims, b, t, EulerPose::HOME).unwrap();
-        let mut g = [0.0; 3];
-        g[axis] = goal;
-        let target = EulerPose::new(g[0], g[1], g[2]);
         let (w, a) = (b.rate_rad_s[axis], b.accel_rad_s2[axis]);
-        let mut peak = 0.0f64;
-        let mut last = pl.step(&target);
-        let first = arr(&last.pose);
-        assert!(
-            (first[axis] - goal.signum() * a * t * t).abs() < 1e-12 * a * t * t,
-            "axis {axis} goal {goal}: first tick {first:?}"
-        );
-        let mut hist = [first, [0.0; 3]];
-        for k in 1..2000 {
-            last = pl.step(&target);
-            let p = arr(&last.pose);
-            let rate = (p[axis] - hist[0][axis]) / t;
-            let acc = (p[axis] - 2.0 * hist[0][axis] + hist[1][axis]) / (t * t);
+        let mut at = 0.0;
+        for leg in [goal, -0.5 * goal] {
+            let why = format!("axis {axis} goal {goal} leg to {leg}");
+            let mut g = [0.0; 3];
+            g[axis] = leg;
+            let target = EulerPose::new(g[0], g[1], g[2]);
+            let mut peak = 0.0f64;
+            let mut last = pl.step(&target);
+            let first = arr(&last.pose);
+            let want = (leg - at).signum() * a * t * t;
             assert!(
-                rate.abs() <= w * (1.0 + 1e-9),
-                "axis {axis} goal {goal} tick {k}: rate {rate}"
+                (first[axis] - at - want).abs() < 1e-11 * a * t * t,
+                "{why}: first tick {first:?}, want a step of {want}"
             );
-            assert!(
-                acc.abs() <= a * (1.0 + 1e-9),
-                "axis {axis} goal {goal} tick {k}: accel {acc}"
-            );
-            for j in (0..3).filter(|&j| j != axis) {
-                assert_eq!(
-                    p[j], 0.0,
-                    "axis {axis} goal {goal} tick {k}: axis {j} moved"
+            let mut hist = [first, arr(&pl.previous_pose())];
+            for k in 1..2000 {
+                last = pl.step(&target);
+                let p = arr(&last.pose);
+                let rate = (p[axis] - hist[0][axis]) / t;
+                let acc = (p[axis] - 2.0 * hist[0][axis] + hist[1][axis]) / (t * t);
+                assert!(
+                    rate.abs() <= w * (1.0 + 1e-9),
+                    "{why} tick {k}: rate {rate}"
                 );
+                assert!(acc.abs() <= a * (1.0 + 1e-9), "{why} tick {k}: accel {acc}");
+                for j in (0..3).filter(|&j| j != axis) {
+                    assert_eq!(p[j], 0.0, "{why} tick {k}: axis {j} moved");
+                }
+                peak = peak.max(rate.abs());
+                hist = [p, hist[0]];
             }
-            peak = peak.max(rate.abs());
-            hist = [p, hist[0]];
+            assert!(peak >= w * (1.0 - 1e-9), "{why}: peak rate {peak} < {w}");
+            assert!(
+                (hist[0][axis] - leg).abs() < 1e-9,
+                "{why}: ended at {:?}",
+                hist[0]
+            );
+            assert_eq!(last.fallback, Fallback::None, "{why}");
+            assert_eq!(hist[0], hist[1], "{why}: at rest");
+            at = hist[0][axis];
         }
+    }
+}
+
+/// A target that speeds up past the rate bound by less than the
+/// acceleration window: cruising at 0.99 ω it is followed exactly; the
+/// first target at 1.01 ω lies inside the acceleration window but outside
+/// the rate window, and the pose is sent at exactly ω instead.
+#[test]
+fn a_target_faster_than_the_rate_bound_is_followed_at_the_bound() {
+    let (x, lims) = seat_with(2.0, 60.0);
+    let b = PoseBounds {
+        rate_rad_s: [1.5, 1.0, 1.0],
+        accel_rad_s2: [4.0, 20.0, 20.0],
+    };
+    let t = 0.01;
+    for axis in 0..3 {
+        let (w, a) = (b.rate_rad_s[axis], b.accel_rad_s2[axis]);
+        let mut pl = PoseLimiter::new(x, lims, b, t, EulerPose::HOME).unwrap();
+        // Speed up at half the acceleration bound to 0.99 ω, cruise 3 ticks.
+        let (mut th, mut step) = (0.0, 0.0);
+        let at = |th: f64| {
+            let mut g = [0.0; 3];
+            g[axis] = th;
+            EulerPose::new(g[0], g[1], g[2])
+        };
+        let cruise = 0.99 * w * t;
+        let mut cruised = 0;
+        for k in 0..200 {
+            step = (step + 0.5 * a * t * t).min(cruise);
+            th += step;
+            let s = pl.step(&at(th));
+            assert_eq!(s.fallback, Fallback::None, "axis {axis} tick {k}");
+            assert_eq!(arr(&s.pose)[axis], th, "axis {axis} tick {k}");
+            if step == cruise {
+                cruised += 1;
+                if cruised == 3 {
+                    break;
+                }
+            }
+        }
+        assert_eq!(cruised, 3, "axis {axis}: not cruising");
+        let fast = th + 1.01 * w * t;
         assert!(
-            peak >= w * (1.0 - 1e-9),
-            "axis {axis} goal {goal}: peak rate {peak} < {w}"
+            (fast - (th + step)).abs() <= a * t * t,
+            "inside the acceleration window"
         );
+        let s = pl.step(&at(fast));
+        assert!(s.acted, "axis {axis}");
+        let rate = (arr(&s.pose)[axis] - th) / t;
         assert!(
-            (hist[0][axis] - goal).abs() < 1e-9,
-            "axis {axis} goal {goal}: ended at {:?}",
-            hist[0]
+            (rate - w).abs() <= 1e-9 * w,
+            "axis {axis}: rate {rate} instead of {w}"
         );
-        assert_eq!(last.fallback, Fallback::None, "axis {axis} goal {goal}");
     }
 }
 
