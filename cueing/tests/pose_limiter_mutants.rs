@@ -78,6 +78,10 @@ fn the_motors_tick_reports_the_pose_sent_and_braking_continues_from_it() {
     for k in 1..=8 {
         let s = pl.step(&nan);
         assert_eq!(s.fallback, Fallback::Brake, "tick {k}");
+        assert!(
+            s.target_unreachable,
+            "tick {k}: a NaN target has no inverse"
+        );
         let p = arr(&s.pose);
         for i in 0..3 {
             let a = b.accel_rad_s2[i] * t * t;
@@ -185,6 +189,7 @@ fn a_jump_either_way_runs_at_exactly_the_pose_bounds() {
                 for j in (0..3).filter(|&j| j != axis) {
                     assert_eq!(p[j], 0.0, "{why} tick {k}: axis {j} moved");
                 }
+                assert!(!last.target_unreachable, "{why} tick {k}");
                 peak = peak.max(rate.abs());
                 hist = [p, hist[0]];
             }
