@@ -293,3 +293,25 @@ fn a_motor_limit_inside_the_pose_bounds_is_met_on_the_path() {
         assert!(s.pose.pitch * goal > 0.0, "goal {goal}: {:?}", s.pose);
     }
 }
+
+/// `target_unreachable` says whether the target itself has an inverse on
+/// the seat: false for a reachable one, true for a finite pose beyond the
+/// workspace (the pose sent is then a reachable one) and for a NaN.
+#[test]
+fn an_unreachable_target_is_flagged() {
+    let (x, lims) = seat();
+    let b = PoseBounds {
+        rate_rad_s: [1.5, 1.0, 1.0],
+        accel_rad_s2: [4.0, 6.0, 6.0],
+    };
+    let mut pl = PoseLimiter::new(x, lims, b, 0.01, EulerPose::HOME).unwrap();
+    let near = EulerPose::new(0.0, 0.01, 0.0);
+    let far = EulerPose::new(0.0, 1.2, 0.0);
+    let nan = EulerPose::new(0.0, 0.0, f64::NAN);
+    assert!(x.inverse(&near).is_ok() && x.inverse(&far).is_err());
+    for (target, want) in [(near, false), (far, true), (nan, true), (near, false)] {
+        let s = pl.step(&target);
+        assert_eq!(s.target_unreachable, want, "{target:?}");
+        assert!(x.inverse(&s.pose).is_ok(), "sent {:?}", s.pose);
+    }
+}
