@@ -4,7 +4,7 @@
 //! the planning stroke 1 mm inside the soft stroke, and the accessors.
 
 use bridge::config::CabinetConfig;
-use bridge::controller::{Controller, TickOut};
+use bridge::controller::{Controller, TickOut, PLAN_MARGIN_M};
 use cueing::frames::{EulerPose, MotionInput, Vec3, G0};
 use cueing::Algorithm;
 
@@ -93,5 +93,60 @@ fn the_accessors_report_the_controller_built() {
     assert!(
         c.lookahead() >= 2,
         "the oracle looks ahead over its horizon"
+    );
+}
+
+/// Long one-sided surge and sway cues (m/s²), alone and combined, 3 s each:
+/// each drives the tilt to the workspace edge and holds it there.
+fn pushes(t: f64) -> MotionInput {
+    const SEGS: [(f64, f64); 8] = [
+        (6.0, 0.0),
+        (-6.0, 0.0),
+        (0.0, 6.0),
+        (0.0, -6.0),
+        (6.0, 6.0),
+        (6.0, -6.0),
+        (-6.0, 6.0),
+        (-6.0, -6.0),
+    ];
+    let (fx, fy) = SEGS[(t / 3.0) as usize % SEGS.len()];
+    MotionInput {
+        specific_force: Vec3::new(fx, fy, G0),
+        angular_velocity: Vec3::zeros(),
+    }
+}
+
+/// ROMA plans on the soft stroke moved in by `PLAN_MARGIN_M` at each end,
+/// so that what it plans stays inside the stroke the motors may use (the
+/// module docs of `bridge::controller`): every planned pose's sliders lie
+/// inside the soft stroke (seen: 0.2 mm inside at the top, 0.7 mm at the
+/// bottom), and the planner uses its stroke (both ends are approached to
+/// within twice the margin), so a planning stroke a margin wider at either
+/// end shows.
+#[test]
+fn the_cueing_plans_inside_the_soft_stroke_and_uses_it() {
+    let cab = cabinet();
+    let soft = cab.soft_seat().unwrap();
+    let lims = cab.axis_limits();
+    let (lo, hi) = (lims[0].min, lims[0].max);
+    let mut c = Controller::new(&cab, Algorithm::Roma).unwrap();
+    let outs = run(&mut c, 2400, pushes);
+    let mut seen = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+    for (k, o) in outs.iter().enumerate() {
+        let m = soft.inverse(&o.cue.pose).unwrap();
+        for (i, p) in [m.p1, m.p2].into_iter().enumerate() {
+            assert!(
+                p >= lo && p <= hi,
+                "tick {k} slider {i}: planned {p} outside the soft stroke [{lo}, {hi}]"
+            );
+            seen[i] = [seen[i][0].min(p), seen[i][1].max(p)];
+        }
+    }
+    // Over both sliders: the lowest and the highest planned position.
+    let low = seen[0][0].min(seen[1][0]);
+    let high = seen[0][1].max(seen[1][1]);
+    assert!(
+        low - lo < 2.0 * PLAN_MARGIN_M && hi - high < 2.0 * PLAN_MARGIN_M,
+        "planned [{low}, {high}] of the soft stroke [{lo}, {hi}]: {seen:?}"
     );
 }
