@@ -7,6 +7,8 @@
 //! checked on the wire: every command the controller decoded is inside the
 //! soft stroke and within the speed and acceleration limits.
 
+mod common;
+
 use bridge::config::CabinetConfig;
 use bridge::control_loop::{
     run_loop, run_ride, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, Ride, RideNote,
@@ -16,10 +18,11 @@ use bridge::controller::Controller;
 use bridge::fdm::VehicleSample;
 use bridge::ride::{CrashKind, RideSignals};
 use bridge::servo::link::XmotionLink;
-use bridge::servo::protocol::{flags, CommandFrame};
+use bridge::servo::protocol::CommandFrame;
 use bridge::servo::sim::{FaultPlan, SharedTime, SimConfig, SimController, VirtualPort};
 use bridge::servo::supervisor::{StopReason, SupervisorConfig, SupervisorState as S};
 use bridge::servo::ServoConfig;
+use common::wire::{check_wire, counts};
 use cueing::Algorithm;
 use std::cell::Cell;
 use std::sync::atomic::AtomicBool;
@@ -165,47 +168,6 @@ fn notes(events: &[RunEvent]) -> Vec<RideNote> {
             _ => None,
         })
         .collect()
-}
-
-fn counts() -> [f64; 3] {
-    let axes = cabinet().axes;
-    let one = axes.to_si([1, 1, 1]);
-    let zero = axes.to_si([0, 0, 0]);
-    [0, 1, 2].map(|i| (one[i] - zero[i]).abs())
-}
-
-/// Every command as the controller decoded it: inside the soft stroke, and
-/// while the drives are on within the speed and acceleration limits, to a
-/// motor count.
-fn check_wire(frames: &[(f64, CommandFrame)]) {
-    let cab = cabinet();
-    let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
-    let t = cfg.period_s;
-    let count = counts();
-    assert!(!frames.is_empty());
-    let mut prev: Option<([f64; 3], [f64; 3], u16)> = None;
-    for (_, f) in frames {
-        let p = cab.axes.to_si(f.targets);
-        let mut v = [0.0; 3];
-        for i in 0..3 {
-            let l = cfg.limits[i];
-            assert!(
-                p[i] >= l.min - count[i] && p[i] <= l.max + count[i],
-                "{p:?}"
-            );
-            if let Some((q, qv, qflags)) = prev {
-                v[i] = (p[i] - q[i]) / t;
-                if (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0 {
-                    assert!(v[i].abs() <= l.v_max + 2.0 * count[i] / t, "speed {v:?}");
-                    assert!(
-                        (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
-                        "acceleration on axis {i}"
-                    );
-                }
-            }
-        }
-        prev = Some((p, v, f.flags));
-    }
 }
 
 /// The commanded poses (SI) of the frames received in `[a, b)`.

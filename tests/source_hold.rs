@@ -10,6 +10,8 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use bridge::config::CabinetConfig;
 use bridge::control_loop::{
     run_ride, DirectLink, Feed, LoopEnd, LoopSettings, LoopSummary, Ride, RideNote, RunEvent, Seat,
@@ -27,6 +29,7 @@ use bridge::servo::supervisor::{
 use bridge::servo::ServoConfig;
 use bridge::source::receiver::{FrozenSender, Receiver, ReceiverConfig, SenderState};
 use bridge::source::{SourceKind, SourceSpec};
+use common::wire::{check_wire, counts};
 use cueing::Algorithm;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::atomic::AtomicBool;
@@ -229,47 +232,6 @@ fn when(events: &[RunEvent], state: S, after: f64) -> f64 {
             _ => None,
         })
         .unwrap_or_else(|| panic!("no {state:?} after {after} s in {:?}", states(events)))
-}
-
-/// One motor count of each axis, SI.
-fn counts() -> [f64; 3] {
-    let axes = cabinet().axes;
-    let one = axes.to_si([1, 1, 1]);
-    let zero = axes.to_si([0, 0, 0]);
-    [0, 1, 2].map(|i| (one[i] - zero[i]).abs())
-}
-
-/// Every decoded command inside the soft stroke and, while the drives are
-/// on, within the speed and acceleration limits (to a motor count).
-fn check_wire(frames: &[(f64, CommandFrame)]) {
-    let cab = cabinet();
-    let cfg = SupervisorConfig::new(&cab, &ServoConfig::default()).unwrap();
-    let t = cfg.period_s;
-    let count = counts();
-    assert!(!frames.is_empty());
-    let mut prev: Option<([f64; 3], [f64; 3], u16)> = None;
-    for (_, f) in frames {
-        let p = cab.axes.to_si(f.targets);
-        let mut v = [0.0; 3];
-        for i in 0..3 {
-            let l = cfg.limits[i];
-            assert!(
-                p[i] >= l.min - count[i] && p[i] <= l.max + count[i],
-                "{p:?}"
-            );
-            if let Some((q, qv, qflags)) = prev {
-                v[i] = (p[i] - q[i]) / t;
-                if (f.flags | qflags) & (flags::ENABLE | flags::PARK) != 0 {
-                    assert!(v[i].abs() <= l.v_max + 2.0 * count[i] / t, "speed {v:?}");
-                    assert!(
-                        (v[i] - qv[i]).abs() <= l.a_max * t + 4.0 * count[i] / t,
-                        "acceleration on axis {i}"
-                    );
-                }
-            }
-        }
-        prev = Some((p, v, f.flags));
-    }
 }
 
 /// The frames received in `[a, b)`.

@@ -4,6 +4,7 @@
 pub mod proc;
 pub mod pty;
 pub mod servo_sim;
+pub mod wire;
 
 use std::path::{Path, PathBuf};
 
