@@ -620,3 +620,451 @@ fn the_drives_are_released_only_once_the_measured_seat_is_parked() {
         (slider_tol, turntable_tol)
     );
 }
+
+// ---- The ride's states (docs/design.md §10.6): pause, resume, the washout
+// request and the feed-lost hold. `tests/supervisor.rs` never enters them.
+
+/// Drives the seat off neutral so that it is still moving, then returns.
+fn moving(b: &mut Bench) {
+    let mut away = b.cfg.neutral;
+    away[0] += 0.03;
+    away[2] += 0.8;
+    for _ in 0..14 {
+        b.step(|i| i.target = away);
+    }
+    let v = b.outs.last().unwrap().velocity;
+    assert!(v[2].abs() > 0.0 && v[0].abs() > 0.0, "not moving: {v:?}");
+}
+
+#[test]
+fn a_pause_brakes_at_the_limit_holds_the_pose_then_goes_to_neutral_after_the_hold() {
+    // A clock of 1/128 s ticks and a hold of 32 of them: exact in binary.
+    let lim = CabinetConfig::default().axis_limits();
+    let mut b = Bench::new();
+    b.dt = 1.0 / 128.0;
+    b.sup.set_pause_hold(0.25);
+    b.engage();
+    moving(&mut b);
+    let out = b.step(|i| i.operator = Some(Op::Pause));
+    assert_eq!(
+        (out.state, out.refused, out.flags),
+        (S::Paused, None, flags::ENABLE)
+    );
+    let t0 = b.now();
+    // Braking: each tick's speed change within a_max·T (the period is the
+    // supervisor's, not the test clock's), never speeding up, then at rest.
+    let t = b.cfg.period_s;
+    let mut prev = b.outs[b.outs.len() - 1].velocity;
+    let mut stopped_at = None;
+    for _ in 0..31 {
+        let out = b.tick();
+        assert_eq!((out.state, out.flags), (S::Paused, flags::ENABLE));
+        for i in 0..3 {
+            assert!((out.velocity[i] - prev[i]).abs() <= lim[i].a_max * t * (1.0 + 1e-9));
+            assert!(
+                out.velocity[i].abs() <= prev[i].abs() + 1e-12,
+                "axis {i} sped up"
+            );
+        }
+        prev = out.velocity;
+        if stopped_at.is_none() && out.velocity == [0.0; 3] {
+            stopped_at = Some(out.position);
+        }
+        if let Some(p) = stopped_at {
+            assert_eq!(out.position, p, "a paused seat holds where it stopped");
+        }
+    }
+    let held = stopped_at.expect("braked to rest within the hold");
+    assert!(
+        (held[2] - b.cfg.neutral[2]).abs() > 0.05,
+        "held off neutral: {held:?}"
+    );
+    // 31 ticks after the pause: still held; the 32nd (= 0.25 s): to neutral.
+    assert_eq!(b.now() - t0, 31.0 / 128.0);
+    let out = b.tick();
+    assert_eq!(b.now() - t0, 0.25);
+    assert_eq!((out.state, out.flags), (S::PausedNeutral, flags::ENABLE));
+    // Slowly to neutral, and resting there with the drives on.
+    for _ in 0..20_000 {
+        let out = b.tick();
+        assert_eq!((out.state, out.flags), (S::PausedNeutral, flags::ENABLE));
+    }
+    b.assert_at(b.cfg.neutral);
+    let (v, _) = peaks(&b.outs[b.outs.len() - 20_000..], t);
+    let slow = b.cfg.slow_limits();
+    for i in 0..3 {
+        assert!(v[i] <= slow[i].v_max * (1.0 + 1e-9), "axis {i}: {v:?}");
+    }
+    // Resume from neutral: the soft start ends at once.
+    let out = b.step(|i| i.operator = Some(Op::Resume));
+    assert_eq!((out.state, out.refused), (S::Running, None));
+}
+
+#[test]
+fn a_resume_from_a_held_pose_soft_starts_to_neutral_then_runs() {
+    let mut b = Bench::new();
+    b.engage();
+    moving(&mut b);
+    b.step(|i| i.operator = Some(Op::Pause));
+    for _ in 0..100 {
+        assert_eq!(b.tick().state, S::Paused, "the default hold is 5 s");
+    }
+    let here = b.sup.position();
+    let out = b.step(|i| i.operator = Some(Op::Resume));
+    assert_eq!(
+        (out.state, out.refused, out.flags),
+        (S::Engaging, None, flags::ENABLE)
+    );
+    let out = b.until(S::Running, 20_000);
+    assert_eq!(out.reason, None);
+    b.assert_at(b.cfg.neutral);
+    assert!((here[2] - b.cfg.neutral[2]).abs() > 0.05);
+}
+
+#[test]
+fn pause_and_resume_are_refused_outside_their_states() {
+    let mut b = Bench::new();
+    b.tick();
+    // Parked: neither.
+    for op in [Op::Pause, Op::Resume] {
+        let out = b.step(|i| i.operator = Some(op));
+        assert_eq!(
+            (out.state, out.refused),
+            (S::Parked, Some(Refusal::NotRunning))
+        );
+    }
+    // Engaging: a pause is taken (from an off-centre seat).
+    b.measured[2] = 1.0;
+    b.tick();
+    b.step(|i| i.operator = Some(Op::Engage));
+    let out = b.step(|i| i.operator = Some(Op::Resume));
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Engaging, Some(Refusal::NotRunning))
+    );
+    let out = b.step(|i| i.operator = Some(Op::Pause));
+    assert_eq!((out.state, out.refused), (S::Paused, None));
+    // Paused: a second pause is refused and changes nothing.
+    let out = b.step(|i| i.operator = Some(Op::Pause));
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Paused, Some(Refusal::NotRunning))
+    );
+    b.step(|i| i.operator = Some(Op::Resume));
+    b.until(S::Running, 20_000);
+    // Running: Resume is refused.
+    let out = b.step(|i| i.operator = Some(Op::Resume));
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Running, Some(Refusal::NotRunning))
+    );
+    // Washing out: a pause is refused.
+    moving(&mut b);
+    let out = b.step(|i| i.target = [f64::NAN; 3]);
+    assert_eq!(out.state, S::Washout);
+    let out = b.step(|i| {
+        i.target = [f64::NAN; 3];
+        i.operator = Some(Op::Pause);
+    });
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Washout, Some(Refusal::NotRunning))
+    );
+}
+
+#[test]
+fn a_pause_hold_that_is_not_positive_goes_to_neutral_at_once() {
+    for hold in [0.0, -1.0, f64::NAN] {
+        let mut b = Bench::new();
+        b.sup.set_pause_hold(hold);
+        b.engage();
+        let out = b.step(|i| i.operator = Some(Op::Pause));
+        assert_eq!(out.state, S::PausedNeutral, "hold {hold}");
+    }
+    // A positive hold is kept as set.
+    let mut b = Bench::new();
+    b.sup.set_pause_hold(1.0);
+    b.engage();
+    b.step(|i| i.operator = Some(Op::Pause));
+    for n in 1..100 {
+        assert_eq!(b.tick().state, S::Paused, "tick {n}: 1 s is 100 ticks");
+    }
+    // Tick 100 lands on 1 s give or take the rounding of k·T; 101 is past it.
+    b.tick();
+    assert_eq!(b.tick().state, S::PausedNeutral);
+}
+
+#[test]
+fn a_paused_seat_still_stops_and_faults() {
+    for paused in [S::Paused, S::PausedNeutral] {
+        let setup = |b: &mut Bench| {
+            if paused == S::PausedNeutral {
+                b.sup.set_pause_hold(0.0);
+            }
+            b.engage();
+            let out = b.step(|i| i.operator = Some(Op::Pause));
+            assert_eq!(out.state, paused);
+        };
+        // Shutdown parks, the operator's Park too.
+        let mut b = Bench::new();
+        setup(&mut b);
+        let out = b.step(|i| i.shutdown = true);
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Parking, Some(StopReason::Shutdown))
+        );
+        b.until(S::Parked, 20_000);
+        b.assert_at(b.cfg.park);
+        let mut b = Bench::new();
+        setup(&mut b);
+        let out = b.step(|i| i.operator = Some(Op::Park));
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Parking, Some(StopReason::Operator))
+        );
+        // A controller fault bit latches a fault.
+        let mut b = Bench::new();
+        setup(&mut b);
+        let out = b.step(|i| i.link.faults = 4);
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Fault, Some(StopReason::ControllerFault(4)))
+        );
+        // Link errors and missing acks too.
+        let mut b = Bench::new();
+        setup(&mut b);
+        let out = b.step(|i| {
+            i.link.errors = 5;
+            i.link.statuses = 0;
+        });
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Fault, Some(StopReason::LinkErrors))
+        );
+        let mut b = Bench::new();
+        setup(&mut b);
+        let out = b.step(|i| {
+            i.link.unacked = ServoConfig::default().max_unacked + 1;
+            i.link.statuses = 0;
+        });
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Fault, Some(StopReason::AcksMissing))
+        );
+        // A washout request washes out, then parks.
+        let mut b = Bench::new();
+        setup(&mut b);
+        // (At rest at neutral the washout is over at once: parking.)
+        let out = b.step(|i| i.washout = Some(StopReason::FeedLost));
+        assert!(
+            matches!(out.state, S::Washout | S::Parking),
+            "{:?}",
+            out.state
+        );
+        assert_eq!(out.reason, Some(StopReason::FeedLost));
+        b.until(S::Parked, 20_000);
+    }
+}
+
+#[test]
+fn a_washout_request_washes_out_to_neutral_then_parks_only_when_moving() {
+    for reason in [
+        StopReason::Crash,
+        StopReason::SessionEnd,
+        StopReason::FeedLost,
+    ] {
+        // Parked: ignored.
+        let mut b = Bench::new();
+        b.tick();
+        let out = b.step(|i| i.washout = Some(reason));
+        assert_eq!((out.state, out.reason), (S::Parked, None), "{reason:?}");
+        // Engaging: washes out.
+        b.measured[2] = 1.0;
+        b.tick();
+        b.step(|i| i.operator = Some(Op::Engage));
+        let out = b.step(|i| i.washout = Some(reason));
+        assert_eq!((out.state, out.reason), (S::Washout, Some(reason)));
+        // Running, off neutral: to neutral first, then to the park pose.
+        let mut b = Bench::new();
+        b.engage();
+        moving(&mut b);
+        let out = b.step(|i| i.washout = Some(reason));
+        assert_eq!(
+            (out.state, out.reason, out.flags),
+            (S::Washout, Some(reason), flags::ENABLE)
+        );
+        let mut prev = out;
+        loop {
+            let out = b.tick();
+            if out.state != S::Washout {
+                assert_eq!((out.state, out.reason), (S::Parking, Some(reason)));
+                for i in 0..3 {
+                    assert!((prev.position[i] - b.cfg.neutral[i]).abs() < 1e-9);
+                }
+                break;
+            }
+            prev = out;
+            assert!(b.outs.len() < 20_000, "never left washout");
+        }
+        let out = b.until(S::Parked, 20_000);
+        assert_eq!(out.reason, Some(reason));
+        b.assert_at(b.cfg.park);
+    }
+}
+
+#[test]
+fn a_washout_request_does_not_restart_a_washout_and_a_stop_wins_over_it() {
+    // Already washing out for a bad feed: a crash request changes nothing.
+    let mut b = Bench::new();
+    b.engage();
+    moving(&mut b);
+    b.step(|i| i.target = [f64::NAN; 3]);
+    let out = b.step(|i| i.washout = Some(StopReason::Crash));
+    assert_eq!(
+        (out.state, out.reason),
+        (S::Washout, Some(StopReason::FeedNonFinite))
+    );
+    // Shutdown and a washout request on the same tick: the stop parks.
+    let mut b = Bench::new();
+    b.engage();
+    let out = b.step(|i| {
+        i.shutdown = true;
+        i.washout = Some(StopReason::Crash);
+    });
+    assert_eq!(
+        (out.state, out.reason),
+        (S::Parking, Some(StopReason::Shutdown))
+    );
+}
+
+#[test]
+fn a_stale_or_lost_feed_holds_at_neutral_only_when_asked() {
+    fn stale(b: &mut Bench, reason: StopReason) -> SupervisorOutput {
+        match reason {
+            StopReason::FeedLost | StopReason::Crash => b.step(|i| i.washout = Some(reason)),
+            StopReason::FeedStale => {
+                // The same sample again and again, until the timeout.
+                let stamp = b.now();
+                for _ in 0..1000 {
+                    let out = b.step(|i| i.feed_stamp_s = stamp);
+                    if out.state != S::Running {
+                        return out;
+                    }
+                }
+                panic!("a stalled feed never washed out");
+            }
+            _ => b.step(|i| i.target = [f64::NAN; 3]),
+        }
+    }
+    for (reason, hold, holds) in [
+        (StopReason::FeedStale, true, true),
+        (StopReason::FeedLost, true, true),
+        (StopReason::FeedNonFinite, true, false),
+        (StopReason::Crash, true, false),
+        (StopReason::FeedStale, false, false),
+        (StopReason::FeedLost, false, false),
+    ] {
+        let mut b = Bench::new();
+        assert!(!b.sup.holds_after_feed_washout(), "off unless set");
+        b.sup.set_hold_after_feed_washout(hold);
+        assert_eq!(b.sup.holds_after_feed_washout(), hold);
+        b.engage();
+        moving(&mut b);
+        let out = stale(&mut b, reason);
+        assert_eq!(
+            (out.state, out.reason),
+            (S::Washout, Some(reason)),
+            "{reason:?}"
+        );
+        let mut out = out;
+        for _ in 0..20_000 {
+            out = b.step(|i| i.target = [f64::NAN; 3]);
+            if out.state != S::Washout {
+                break;
+            }
+        }
+        if holds {
+            assert_eq!((out.state, out.flags), (S::PausedNeutral, flags::ENABLE));
+            b.assert_at(b.cfg.neutral);
+            for _ in 0..500 {
+                assert_eq!(b.step(|i| i.target = [f64::NAN; 3]).state, S::PausedNeutral);
+            }
+            // Fresh again: the loop resumes, and from neutral it runs at once.
+            let out = b.step(|i| i.operator = Some(Op::Resume));
+            assert_eq!(out.state, S::Running, "{reason:?}");
+        } else {
+            assert_eq!(out.state, S::Parking, "{reason:?} hold {hold}");
+            b.until(S::Parked, 20_000);
+        }
+    }
+}
+
+#[test]
+fn engage_with_a_shutdown_on_the_same_tick_is_refused() {
+    let mut b = Bench::new();
+    b.tick();
+    let out = b.step(|i| {
+        i.shutdown = true;
+        i.operator = Some(Op::Engage);
+    });
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Parked, Some(Refusal::NotParked))
+    );
+    // Not parked: also NotParked.
+    b.engage();
+    let out = b.step(|i| i.operator = Some(Op::Engage));
+    assert_eq!(
+        (out.state, out.refused),
+        (S::Running, Some(Refusal::NotParked))
+    );
+}
+
+#[test]
+fn a_feed_stamp_is_compared_with_the_newest_one_seen_even_while_not_running() {
+    // Running on fresh stamps, then a pause at neutral (hold 0: PausedNeutral
+    // at once), during which an older sample arrives (ignored while paused).
+    let mut b = Bench::new();
+    b.sup.set_pause_hold(0.0);
+    b.engage();
+    let newest = b.now() + b.dt;
+    let out = b.step(|i| i.operator = Some(Op::Pause));
+    assert_eq!(out.state, S::PausedNeutral);
+    b.step(|i| i.feed_stamp_s = newest - 0.05);
+    // Resumed (at neutral: running at once) on a stamp still older than the
+    // newest seen: the feed went backwards, whatever came in between.
+    let out = b.step(|i| {
+        i.feed_stamp_s = newest - 0.04;
+        i.operator = Some(Op::Resume);
+    });
+    assert_eq!(out.state, S::Running);
+    let out = b.step(|i| i.feed_stamp_s = newest - 0.03);
+    assert!(
+        b.now() - (newest - 0.03) < b.cfg.feed_timeout_s,
+        "not stale"
+    );
+    assert!(
+        matches!(out.state, S::Washout | S::Parking),
+        "{:?}",
+        out.state
+    );
+    assert_eq!(out.reason, Some(StopReason::FeedTimeBackwards));
+}
+
+#[test]
+fn a_turntable_with_stops_beyond_half_a_turn_goes_to_neutral_itself_not_a_turn_round() {
+    // Stops at ±270°: the seat 4 rad round is inside them, and its nearest
+    // turn of neutral (2π) is not; the goal is neutral itself.
+    let mut cabinet = CabinetConfig::default();
+    cabinet.platform.turntable_min_deg = -270.0;
+    cabinet.platform.turntable_max_deg = 270.0;
+    let mut b = Bench::with(cabinet, ServoConfig::default());
+    assert!(b.cfg.limits[2].max > 4.0 && b.cfg.limits[2].max < TAU);
+    b.measured[2] = 4.0;
+    b.tick();
+    b.engage();
+    b.assert_at(b.cfg.neutral);
+    b.step(|i| i.shutdown = true);
+    b.until(S::Parked, 20_000);
+    b.assert_at(b.cfg.park);
+}
