@@ -22,7 +22,7 @@ use bridge::servo::protocol::CommandFrame;
 use bridge::servo::sim::{FaultPlan, SharedTime, SimConfig, SimController, VirtualPort};
 use bridge::servo::supervisor::{StopReason, SupervisorConfig, SupervisorState as S};
 use bridge::servo::ServoConfig;
-use common::wire::{check_wire, counts};
+use common::wire::{check_wire, counts, states};
 use cueing::Algorithm;
 use std::cell::Cell;
 use std::sync::atomic::AtomicBool;
@@ -137,16 +137,6 @@ fn fly(
         frames,
         held,
     }
-}
-
-fn states(events: &[RunEvent]) -> Vec<(S, Option<StopReason>)> {
-    events
-        .iter()
-        .filter_map(|e| match e {
-            RunEvent::State { state, reason, .. } => Some((*state, *reason)),
-            _ => None,
-        })
-        .collect()
 }
 
 /// The time of the first state change to `state` after `after`.

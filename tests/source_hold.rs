@@ -29,7 +29,7 @@ use bridge::servo::supervisor::{
 use bridge::servo::ServoConfig;
 use bridge::source::receiver::{FrozenSender, Receiver, ReceiverConfig, SenderState};
 use bridge::source::{SourceKind, SourceSpec};
-use common::wire::{check_wire, counts};
+use common::wire::{check_wire, counts, states};
 use cueing::Algorithm;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::atomic::AtomicBool;
@@ -191,16 +191,6 @@ fn fly_session(
         events,
         frames,
     }
-}
-
-fn states(events: &[RunEvent]) -> Vec<(S, Option<StopReason>)> {
-    events
-        .iter()
-        .filter_map(|e| match e {
-            RunEvent::State { state, reason, .. } => Some((*state, *reason)),
-            _ => None,
-        })
-        .collect()
 }
 
 /// The ride notes with their times.

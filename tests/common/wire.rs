@@ -1,11 +1,13 @@
 //! What the controller decoded, checked against the cabinet: the in-process
 //! loop tests (tests/ride_loop.rs, tests/source_hold.rs) record every
 //! command frame and hold each one to the stroke, speed and acceleration
-//! limits (docs/design.md §9, §10).
+//! limits (docs/design.md §9, §10); and the supervisor states those runs
+//! passed through.
 
 use bridge::config::CabinetConfig;
+use bridge::control_loop::RunEvent;
 use bridge::servo::protocol::{flags, CommandFrame};
-use bridge::servo::supervisor::SupervisorConfig;
+use bridge::servo::supervisor::{StopReason, SupervisorConfig, SupervisorState};
 use bridge::servo::ServoConfig;
 
 /// One motor count of each axis of the built-in cabinet, SI (m, m, rad).
@@ -48,4 +50,15 @@ pub fn check_wire(frames: &[(f64, CommandFrame)]) {
         }
         prev = Some((p, v, f.flags));
     }
+}
+
+/// The supervisor's states in a run's events, in order, with their reasons.
+pub fn states(events: &[RunEvent]) -> Vec<(SupervisorState, Option<StopReason>)> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            RunEvent::State { state, reason, .. } => Some((*state, *reason)),
+            _ => None,
+        })
+        .collect()
 }
