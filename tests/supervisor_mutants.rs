@@ -605,7 +605,11 @@ fn the_drives_are_released_only_once_the_measured_seat_is_parked() {
                 b.assert_at(b.cfg.park);
                 assert_eq!(b.sup.state(), S::Parking);
                 b.lag = [0.0; 3];
-                b.step(|i| i.shutdown = true);
+                // One tick to report the seat caught up, then the run of
+                // settled statuses (tests/supervisor_settle.rs).
+                for _ in 0..bridge::servo::supervisor::SETTLED_STATUSES {
+                    assert!(!b.step(|i| i.shutdown = true).parked, "{lag:?}");
+                }
                 let out = b.step(|i| i.shutdown = true);
                 assert!(out.parked, "{lag:?}");
             }

@@ -52,6 +52,11 @@ pub const SETTLED_SLIDER_M: f64 = 2e-4;
 /// How close the measured turntable must be to the park pose before the
 /// drives are released, rad.
 pub const SETTLED_TURNTABLE_RAD: f64 = 5e-3;
+/// How many ticks in a row with a new status must find the measured pose
+/// settled, the command already at the goal, before the drives are released
+/// (docs/design.md §10.5): one status inside the tolerance can be a seat
+/// passing through it.
+pub const SETTLED_STATUSES: u32 = 3;
 
 /// The supervisor's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -294,6 +299,8 @@ pub struct Supervisor {
     controller_faults: u16,
     clear_pending: bool,
     measured: Option<[f64; 3]>,
+    /// Ticks in a row with a new status that found the measured pose settled.
+    settled_run: u32,
     ever_answered: bool,
     paused_at: f64,
     hold_after_feed_washout: bool,
@@ -335,6 +342,7 @@ impl Supervisor {
             controller_faults: 0,
             clear_pending: false,
             measured: None,
+            settled_run: 0,
             ever_answered: false,
             paused_at: 0.0,
             hold_after_feed_washout: false,
@@ -408,6 +416,7 @@ impl Supervisor {
         for (i, g) in to.iter().enumerate() {
             self.goal[i] = self.near(i, *g);
         }
+        self.settled_run = 0;
         self.braking = true;
         self.start_slow_move();
     }
@@ -458,6 +467,13 @@ impl Supervisor {
                 (m[i] - self.goal[i]).abs() <= tol
             }),
         }
+    }
+
+    /// Whether the seat itself is at the goal: no measured pose (nothing
+    /// reports one), or [`SETTLED_STATUSES`] ticks in a row whose new status
+    /// found it settled.
+    fn seat_at_rest(&self) -> bool {
+        self.measured.is_none() || self.settled_run >= SETTLED_STATUSES
     }
 
     fn arrived(&self) -> bool {
@@ -525,6 +541,13 @@ impl Supervisor {
                 if m.iter().all(|x| x.is_finite()) {
                     self.measured = Some(m);
                 }
+            }
+            if link.statuses > 0 {
+                self.settled_run = if self.arrived() && self.measured_settled() {
+                    self.settled_run.saturating_add(1)
+                } else {
+                    0
+                };
             }
         }
         if self.controller_faults == 0 {
@@ -724,7 +747,7 @@ impl Supervisor {
             // Release the drives only once the seat itself is there (when the
             // controller reports where it is): a lagging axis released while
             // still moving would come to rest short of the park pose.
-            S::Parking if arrived && self.measured_settled() => self.state = S::Parked,
+            S::Parking if arrived && self.seat_at_rest() => self.state = S::Parked,
             _ => {}
         }
     }
