@@ -14,6 +14,7 @@ pub mod bounds;
 pub mod design;
 pub mod filters;
 pub mod frames;
+pub mod full_tilt;
 pub mod kinematics;
 pub mod limiter;
 pub mod params;

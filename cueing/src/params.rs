@@ -284,6 +284,44 @@ impl Default for TiltReturnParams {
     }
 }
 
+/// The full tilt (docs/design.md §5.6, [`crate::full_tilt`]): a named
+/// option of the ROMA chain, off by default. When `enabled`, `roma` and
+/// `roma-accel` tilt by their own scale per axis instead of `tilt.ks`, and
+/// tilt out faster than `tilt.rate_limit_rad_s` while the force the tilt does
+/// not yet render is above the otoliths' threshold; `clwf` (the classical
+/// baseline) keeps `tilt.ks` and the plain rate limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FullTiltParams {
+    /// Whether the ROMA chain uses it. Default false.
+    pub enabled: bool,
+    /// The ROMA chain's pitch tilt scale (tilt = `s·â_x,lp/g` rad),
+    /// dimensionless, validated in (0, 1]. Default 1: the whole force.
+    pub pitch_scale: f64,
+    /// The ROMA chain's roll tilt scale (tilt = `s·â_y,lp/g` rad),
+    /// dimensionless, validated in (0, 1]. Default 1.
+    pub roll_scale: f64,
+    /// Weight `w` of the missing force against the felt rotation,
+    /// dimensionless (validated finite and ≥ 0; 0 gives the plain rate limit
+    /// tilting out). Default 1, as the perception score weighs them.
+    pub force_weight: f64,
+    /// Cap on the outward tilt rate, rad/s (validated finite and > 0, and
+    /// when enabled at least `tilt.rate_limit_rad_s`). Default 5°/s.
+    pub max_rate_rad_s: f64,
+}
+
+impl Default for FullTiltParams {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            pitch_scale: 1.0,
+            roll_scale: 1.0,
+            force_weight: 1.0,
+            max_rate_rad_s: 5f64.to_radians(),
+        }
+    }
+}
+
 /// Bounds the cueing imposes on the commanded cockpit angles beyond the
 /// workspace's position intervals.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -381,6 +419,8 @@ pub struct CueingParams {
     /// The ROMA chain's tilt return that knows the force is gone (off by
     /// default).
     pub tilt_return: TiltReturnParams,
+    /// The ROMA chain's full tilt (off by default).
+    pub full_tilt: FullTiltParams,
 }
 
 impl Default for CueingParams {
@@ -399,6 +439,7 @@ impl Default for CueingParams {
             washout: WashoutParams::default(),
             perceptual: PerceptualParams::default(),
             tilt_return: TiltReturnParams::default(),
+            full_tilt: FullTiltParams::default(),
         }
     }
 }
@@ -561,6 +602,18 @@ impl CueingParams {
                 field: "tilt_return.max_rate_rad_s",
                 value: tr.max_rate_rad_s,
                 reason: "must be finite and at least tilt.rate_limit_rad_s",
+            });
+        }
+        let ft = &self.full_tilt;
+        unit_fraction("full_tilt.pitch_scale", ft.pitch_scale)?;
+        unit_fraction("full_tilt.roll_scale", ft.roll_scale)?;
+        non_negative("full_tilt.force_weight", ft.force_weight)?;
+        positive("full_tilt.max_rate_rad_s", ft.max_rate_rad_s)?;
+        if ft.enabled && ft.max_rate_rad_s < self.tilt.rate_limit_rad_s {
+            return Err(ParamError::Invalid {
+                field: "full_tilt.max_rate_rad_s",
+                value: ft.max_rate_rad_s,
+                reason: "must be at least tilt.rate_limit_rad_s when enabled",
             });
         }
         Ok(())

@@ -5,6 +5,7 @@
 
 use crate::bounds::Interval;
 use crate::filters::{FilterError, HighPass2, HighPass3, LowPass2};
+use crate::full_tilt::FullTilt;
 use crate::frames::{Angle, MotionInput, G0};
 #[cfg(test)]
 use crate::params::TILT_ONSET_THRESHOLD_MPS2;
@@ -62,7 +63,9 @@ pub struct ClwfOutput {
 pub struct Clwf {
     period: f64,
     gain: f64,
-    ks_over_g: f64,
+    /// Tilt scale over g per axis (pitch, roll), s²/m: `k_s/g`, or the
+    /// full tilt's scales (docs/design.md §5.6) in the ROMA chain.
+    ks_over_g: [f64; 2],
     onset: [HighPass3; 2],
     sustained: [LowPass2; 2],
     tilt: [TiltLimiter; 2],
@@ -93,11 +96,26 @@ impl Clwf {
                 .map_err(f("tilt.accel_limit_rad_s2"))
         };
         let mut tilt = [tilt(p.head_height_pitch_m)?, tilt(p.head_height_roll_m)?];
+        let roma_chain = p.algorithm != Algorithm::Clwf;
+        // The full tilt (docs/design.md §5.6): the ROMA chain's own scales.
+        let full = p.full_tilt.enabled && roma_chain;
+        let scale = if full {
+            [p.full_tilt.pitch_scale, p.full_tilt.roll_scale]
+        } else {
+            [p.tilt.ks; 2]
+        };
         // An option of the ROMA chain, like the perceptual washout
         // (docs/design.md §5.5); the classical CLWF keeps the plain limit.
-        if p.tilt_return.enabled && p.algorithm != Algorithm::Clwf {
-            let ret = TiltReturn::new(&p.tilt_return, p.tilt.rate_limit_rad_s, p.tilt.ks);
-            tilt = tilt.map(|l| l.with_return(ret));
+        if p.tilt_return.enabled && roma_chain {
+            for (l, s) in tilt.iter_mut().zip(scale) {
+                let ret = TiltReturn::new(&p.tilt_return, p.tilt.rate_limit_rad_s, s);
+                *l = l.with_return(ret);
+            }
+        }
+        if full {
+            for (l, s) in tilt.iter_mut().zip(scale) {
+                *l = l.with_full_tilt(FullTilt::new(&p.full_tilt, p.tilt.rate_limit_rad_s, s));
+            }
         }
         let hp_pr = HighPass2::new(
             p.rotation.pitch_roll_hp_freq_rad_s,
@@ -110,7 +128,7 @@ impl Clwf {
         Ok(Self {
             period: t,
             gain: p.onset.gain,
-            ks_over_g: p.tilt.ks / G0,
+            ks_over_g: scale.map(|s| s / G0),
             onset: [onset; 2],
             sustained: [lp; 2],
             tilt,
@@ -160,8 +178,8 @@ impl Clwf {
         let raw = [self.onset[0].step(f.x), self.onset[1].step(f.y)];
         let lp = [self.sustained[0].step(f.x), self.sustained[1].step(f.y)];
         let tilt = [
-            self.tilt[0].step(-self.ks_over_g * lp[0]),
-            self.tilt[1].step(self.ks_over_g * lp[1]),
+            self.tilt[0].step(-self.ks_over_g[0] * lp[0]),
+            self.tilt[1].step(self.ks_over_g[1] * lp[1]),
         ];
         // Body rates to Z-Y-X Euler rates at the cockpit pose (platform frame,
         // right-handed), *then* the high-pass: the washout acts on what is
@@ -244,6 +262,8 @@ pub struct TiltLimiter {
     last_target: Option<f64>,
     /// The return-rate law of docs/design.md §5.5, when the option is on.
     ret: Option<TiltReturn>,
+    /// The outward rate law of docs/design.md §5.6, when the option is on.
+    full: Option<FullTilt>,
     /// Period `T`, s.
     period: f64,
 }
@@ -268,6 +288,7 @@ impl TiltLimiter {
             v: 0.0,
             last_target: None,
             ret: None,
+            full: None,
             period,
         })
     }
@@ -278,6 +299,15 @@ impl TiltLimiter {
     /// acceleration bound is unchanged.
     pub fn with_return(mut self, ret: TiltReturn) -> Self {
         self.ret = Some(ret);
+        self
+    }
+
+    /// The same limiter with the full tilt's outward law of docs/design.md
+    /// §5.6: while the tilt moves out toward a target beyond it its rate
+    /// bound is `full`'s ([`FullTilt::rate_bound`]); the acceleration bound
+    /// is unchanged.
+    pub fn with_full_tilt(mut self, full: FullTilt) -> Self {
+        self.full = Some(full);
         self
     }
 
@@ -292,10 +322,15 @@ impl TiltLimiter {
         // after moving with it is 0 and the output lands on the target.
         let rest = (u - self.y) - drift;
         let pull = braking_step(rest.abs(), self.accel_step).copysign(rest);
-        let r = match &self.ret {
+        let mut r = match &self.ret {
             None => self.max_step,
             Some(ret) => ret.rate_bound(self.y, u) * self.period,
         };
+        // Returning and tilting out exclude each other: at most one of the
+        // two laws departs from the plain bound on a step.
+        if let Some(full) = &self.full {
+            r = r.max(full.rate_bound(self.y, u) * self.period);
+        }
         let want = (drift + pull).clamp(-r, r);
         let a = self.accel_step;
         let v = want.clamp(self.v - a, self.v + a);
