@@ -308,6 +308,14 @@ pub struct FullTiltParams {
     /// Cap on the outward tilt rate, rad/s (validated finite and > 0, and
     /// when enabled at least `tilt.rate_limit_rad_s`). Default 5°/s.
     pub max_rate_rad_s: f64,
+    /// Whether the tilt renders the sustained force's change since the
+    /// first sample rather than the force itself: the force a flight starts
+    /// in is the one the rider's perception starts adapted to (the report's
+    /// models start in its steady state), so tilting to it from home is a
+    /// cue the aircraft does not give. Only right when the first sample is a
+    /// steady state, which a recorded trace need not be (docs/design.md
+    /// §5.6). Default false.
+    pub from_start: bool,
 }
 
 impl Default for FullTiltParams {
@@ -318,6 +326,7 @@ impl Default for FullTiltParams {
             roll_scale: 1.0,
             force_weight: 1.0,
             max_rate_rad_s: 5f64.to_radians(),
+            from_start: false,
         }
     }
 }

@@ -66,6 +66,12 @@ pub struct Clwf {
     /// Tilt scale over g per axis (pitch, roll), s²/m: `k_s/g`, or the
     /// full tilt's scales (docs/design.md §5.6) in the ROMA chain.
     ks_over_g: [f64; 2],
+    /// Whether the tilt renders the force's change since the first sample
+    /// (the full tilt's `from_start`, docs/design.md §5.6).
+    tilt_from_start: bool,
+    /// The sustained force the tilt is measured from, x and y, m/s² (0
+    /// unless `tilt_from_start`).
+    tilt_origin: [f64; 2],
     onset: [HighPass3; 2],
     sustained: [LowPass2; 2],
     tilt: [TiltLimiter; 2],
@@ -129,6 +135,8 @@ impl Clwf {
             period: t,
             gain: p.onset.gain,
             ks_over_g: scale.map(|s| s / G0),
+            tilt_from_start: full && p.full_tilt.from_start,
+            tilt_origin: [0.0; 2],
             onset: [onset; 2],
             sustained: [lp; 2],
             tilt,
@@ -153,6 +161,7 @@ impl Clwf {
             self.onset[i].reset_steady(v);
             self.sustained[i].reset_steady(v);
             self.tilt[i].reset_to(0.0);
+            self.tilt_origin[i] = if self.tilt_from_start { v } else { 0.0 };
         }
         // [yaw, pitch, roll] ← [ω_z, ω_y, ω_x] (the Euler rates at home);
         // the rate high-passes are steady at their inputs.
@@ -178,8 +187,8 @@ impl Clwf {
         let raw = [self.onset[0].step(f.x), self.onset[1].step(f.y)];
         let lp = [self.sustained[0].step(f.x), self.sustained[1].step(f.y)];
         let tilt = [
-            self.tilt[0].step(-self.ks_over_g[0] * lp[0]),
-            self.tilt[1].step(self.ks_over_g[1] * lp[1]),
+            self.tilt[0].step(-self.ks_over_g[0] * (lp[0] - self.tilt_origin[0])),
+            self.tilt[1].step(self.ks_over_g[1] * (lp[1] - self.tilt_origin[1])),
         ];
         // Body rates to Z-Y-X Euler rates at the cockpit pose (platform frame,
         // right-handed), *then* the high-pass: the washout acts on what is
