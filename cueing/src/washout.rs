@@ -5,8 +5,8 @@
 
 use crate::bounds::Interval;
 use crate::filters::{FilterError, HighPass2, HighPass3, LowPass2};
-use crate::full_tilt::FullTilt;
 use crate::frames::{Angle, MotionInput, G0};
+use crate::full_tilt::FullTilt;
 #[cfg(test)]
 use crate::params::TILT_ONSET_THRESHOLD_MPS2;
 use crate::params::{Algorithm, CueingParams, ParamError};
