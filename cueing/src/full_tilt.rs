@@ -246,11 +246,13 @@ mod tests {
     #[test]
     fn from_start_renders_the_change_since_the_first_sample() {
         let run = |from_start: bool| {
-            let mut p = CueingParams::default();
-            p.full_tilt = FullTiltParams {
-                enabled: true,
-                from_start,
-                ..FullTiltParams::default()
+            let p = CueingParams {
+                full_tilt: FullTiltParams {
+                    enabled: true,
+                    from_start,
+                    ..FullTiltParams::default()
+                },
+                ..CueingParams::default()
             };
             let mut f = Clwf::new(&p).unwrap();
             let cruise = MotionInput {
