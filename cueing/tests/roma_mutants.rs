@@ -309,3 +309,29 @@ fn tracking_changes_nothing_where_it_must_not() {
     assert_eq!(s, solve(0.0, 0.0, 0.0, &k));
     assert_eq!(s.case, KktCase::Recovery);
 }
+
+/// An inverted position interval (its ends crossed, as after a bound
+/// change) has no nearest point: the seat heads for the middle of what is
+/// left of position ∩ braking. At rest at 0 with wide rate and acceleration
+/// windows (100 rad/s, 10⁶ rad/s², T = 10 ms: a = 100 rad), position
+/// [0.3, 0.1]: braking up over 0.1 allows `√(a² + 0.2a) − a`, down over
+/// −0.3 is −0.3 (the window is [0.3, …]), so position ∩ braking is
+/// [0.3, s(0.1)] and the step goes to its middle, inside the rate window.
+#[test]
+fn an_inverted_interval_is_left_toward_its_middle() {
+    let k = AxisConstraints::new(0.0, 0.0, Interval::new(0.3, 0.1), 100.0, 1e6, 0.01);
+    let a = 100.0f64;
+    let up = (a * a + 2.0 * a * 0.1).sqrt() - a;
+    let s = solve(0.0, 0.0, 0.0, &k);
+    assert_eq!(s.case, KktCase::Recovery);
+    assert!(
+        close(s.theta, 0.5 * (0.3 + up), 1e-12),
+        "{} {}",
+        s.theta,
+        0.5 * (0.3 + up)
+    );
+    // Mirrored.
+    let k = AxisConstraints::new(0.0, 0.0, Interval::new(-0.1, -0.3), 100.0, 1e6, 0.01);
+    let s = solve(0.0, 0.0, 0.0, &k);
+    assert!(close(s.theta, -0.5 * (0.3 + up), 1e-12), "{}", s.theta);
+}
