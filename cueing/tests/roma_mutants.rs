@@ -335,3 +335,17 @@ fn an_inverted_interval_is_left_toward_its_middle() {
     let s = solve(0.0, 0.0, 0.0, &k);
     assert!(close(s.theta, -0.5 * (0.3 + up), 1e-12), "{}", s.theta);
 }
+
+/// A position interval with no middle at all (from +∞ down to −∞, so the
+/// middle of position ∩ braking is ∞ − ∞) leaves the seat coasting: the
+/// middle of the acceleration ∩ rate window, here `2θ_k − θ_(k−1)`.
+#[test]
+fn an_interval_without_a_middle_leaves_the_seat_coasting() {
+    let nothing = Interval::new(f64::INFINITY, f64::NEG_INFINITY);
+    let k = AxisConstraints::new(0.02, 0.019, nothing, 1.0, 6.0, 0.01);
+    let s = solve(0.5, 0.0, 0.0, &k);
+    assert_eq!(s.case, KktCase::Recovery);
+    assert!(close(s.theta, 0.021, 1e-15), "{}", s.theta);
+    let k = AxisConstraints::new(-0.02, -0.02, nothing, 1.0, 6.0, 0.01);
+    assert!(close(solve(0.5, 0.0, 0.0, &k).theta, -0.02, 1e-15));
+}
