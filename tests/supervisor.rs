@@ -539,7 +539,7 @@ mod in_the_loop {
     use super::*;
     use bridge::control_loop::{
         run_loop, Clock, DirectLink, EngageError, Feed, LoopEnd, LoopSettings, LoopSummary,
-        RunEvent, Seat, SimulatedClock, VirtualLink, ENGAGE_WINDOW_S,
+        RunEvent, Seat, SimulatedClock, VirtualLink, ENGAGE_WINDOW_S, SETTLE_TICKS,
     };
     use bridge::controller::Controller;
     use bridge::fdm::VehicleSample;
@@ -632,6 +632,79 @@ mod in_the_loop {
         CabinetConfig::default()
     }
 
+    /// How long a fault keeps the loop going once the seat is at rest, s
+    /// (docs/design.md §10: the run ends half a second after a fault has
+    /// brought the seat to rest).
+    const FAULT_REST_S: f64 = 0.5;
+
+    /// The longest the loop may run on a feed of `feed_s` seconds, s: until
+    /// the feed ends (a shutdown, or an earlier washout), then at worst a
+    /// washout to neutral and a park, each a brake from full speed at the
+    /// full acceleration plus the slowest axis's slow move over its whole
+    /// stroke (a turntable without stops goes at most half a turn, to the
+    /// nearest turn of its goal); then the fault's rest, the wait for the
+    /// last ack and one second for the virtual controller's measured seat
+    /// to settle (docs/design.md §10).
+    fn loop_bound_s(feed_s: f64) -> f64 {
+        let cfg = SupervisorConfig::new(&cabinet(), &ServoConfig::default()).unwrap();
+        let slow = cfg.slow_limits();
+        let mut brake_s: f64 = 0.0;
+        let mut move_s: f64 = 0.0;
+        for i in 0..3 {
+            let l = cfg.limits[i];
+            brake_s = brake_s.max(l.v_max / l.a_max);
+            let stroke = if (l.max - l.min).is_finite() {
+                l.max - l.min
+            } else {
+                std::f64::consts::PI
+            };
+            // A trapezoid at the slow speed and acceleration (a triangle,
+            // for a short stroke, is quicker).
+            move_s = move_s.max(stroke / slow[i].v_max + slow[i].v_max / slow[i].a_max);
+        }
+        let settle_s = f64::from(SETTLE_TICKS) * cfg.period_s;
+        feed_s + 2.0 * (brake_s + move_s) + FAULT_REST_S + settle_s + 1.0
+    }
+
+    /// A clock that counts the loop's ticks and fails the test, saying so,
+    /// once they pass the simulated time the scenario allows: a seat that
+    /// never parks fails instead of hanging.
+    struct Bounded<'a, C> {
+        inner: &'a mut C,
+        ticks: u64,
+        max_ticks: u64,
+        bound_s: f64,
+    }
+
+    impl<'a, C: Clock> Bounded<'a, C> {
+        fn new(inner: &'a mut C, bound_s: f64) -> Self {
+            Self {
+                inner,
+                ticks: 0,
+                max_ticks: (bound_s / cabinet().cueing.period_s).ceil() as u64,
+                bound_s,
+            }
+        }
+    }
+
+    impl<C: Clock> Clock for Bounded<'_, C> {
+        fn now_s(&mut self) -> f64 {
+            self.inner.now_s()
+        }
+
+        fn wait_until(&mut self, t_s: f64) {
+            self.ticks += 1;
+            assert!(
+                self.ticks <= self.max_ticks,
+                "the loop did not end within {} ticks ({:.2} s of simulated time: the feed, \
+                 then a washout and a park): the seat never parked",
+                self.max_ticks,
+                self.bound_s
+            );
+            self.inner.wait_until(t_s);
+        }
+    }
+
     /// The virtual controller in-process with `plan`, recording every
     /// command frame it decodes.
     fn new_link(plan: FaultPlan, time: SharedTime) -> VirtualLink {
@@ -659,8 +732,9 @@ mod in_the_loop {
             engage_window_s: ENGAGE_WINDOW_S,
         };
         let mut events = Vec::new();
+        let mut clock = Bounded::new(clock, loop_bound_s(feed.end_s));
         let summary = run_loop(
-            clock,
+            &mut clock,
             &mut controller,
             seat,
             feed,

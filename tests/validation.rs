@@ -286,6 +286,46 @@ fn a_stroke_narrower_than_home_names_the_fields() {
     assert!(!e.contains("NaN"), "{e}");
 }
 
+/// A turntable stop on one side only is refused with both fields named
+/// (the supervisor's goals unwrap only a turntable without stops,
+/// docs/design.md §4); stops on both sides, or none, load.
+#[test]
+fn a_turntable_stop_on_one_side_only_is_refused() {
+    for (text, needles) in [
+        (
+            "[platform]\nturntable_min_deg = -300.0\n",
+            [
+                "`platform.turntable_max_deg` = inf",
+                "the turntable needs stops on both sides or none (platform.turntable_min_deg = -300)",
+            ],
+        ),
+        (
+            "[platform]\nturntable_max_deg = 300.0\n",
+            [
+                "`platform.turntable_min_deg` = -inf",
+                "the turntable needs stops on both sides or none (platform.turntable_max_deg = 300)",
+            ],
+        ),
+    ] {
+        let (d, _) = with_file("cab.toml", text);
+        let before = files(d.path());
+        let out = bridge(d.path(), &["config", "--check", "cab.toml"]);
+        assert_refused(&out, &needles, d.path(), &before);
+    }
+    for text in [
+        "[platform]\nturntable_min_deg = -300.0\nturntable_max_deg = 300.0\n",
+        "[platform]\nturntable_min_deg = -inf\nturntable_max_deg = inf\n",
+    ] {
+        let (d, _) = with_file("cab.toml", text);
+        let out = bridge(d.path(), &["config", "--check", "cab.toml"]);
+        assert!(
+            out.status.success(),
+            "{text:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
 #[test]
 fn a_missing_file_is_named_once() {
     let d = tempfile::tempdir().unwrap();

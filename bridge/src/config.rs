@@ -936,6 +936,33 @@ impl CabinetConfig {
                 ),
             ));
         }
+        // Stops on both sides or none: the supervisor's neutral and park
+        // goals take the nearest turn only on a turntable without stops
+        // (docs/design.md §4, §10).
+        if p.turntable_min_deg.is_finite() != p.turntable_max_deg.is_finite() {
+            let (field, value, other, other_value) = if p.turntable_max_deg.is_finite() {
+                (
+                    "platform.turntable_min_deg",
+                    p.turntable_min_deg,
+                    "platform.turntable_max_deg",
+                    p.turntable_max_deg,
+                )
+            } else {
+                (
+                    "platform.turntable_max_deg",
+                    p.turntable_max_deg,
+                    "platform.turntable_min_deg",
+                    p.turntable_min_deg,
+                )
+            };
+            return Err(invalid(
+                field,
+                value,
+                format!(
+                    "the turntable needs stops on both sides or none ({other} = {other_value})"
+                ),
+            ));
+        }
         let l = &self.limits;
         for (field, v) in [
             ("limits.slider_speed_mps", l.slider_speed_mps),
