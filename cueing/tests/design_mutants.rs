@@ -831,3 +831,50 @@ fn brent_stops_within_its_tolerance_and_not_much_sooner() {
         assert!(fine > coarse + 5, "c {c}: {coarse} then {fine}");
     }
 }
+
+#[test]
+fn grid_points_no_pose_reaches_are_counted_as_skipped() {
+    // A stroke longer than the links allow: 0.15–0.35 m on Table 1's other
+    // dimensions, on the default 21-point grid (step 0.01 m; the indices walk
+    // the half grid p1 ≤ p2, 231 points).
+    let params = GeometryParams {
+        p_min: 0.15,
+        p_max: 0.35,
+        ..GeometryParams::default()
+    };
+    let g = params.validate().unwrap();
+    let inputs = DesignInputs::default();
+    assert_eq!(inputs.grid, 21);
+    let i = Indices::compute(&g, &inputs);
+    let (h, u, l) = (params.pivot_height, params.plate_radius, params.link_length);
+    let at = |k: usize| 0.15 + 0.2 * k as f64 / 20.0;
+    // Certainly unreachable: a slider farther from the pivot G than u + ℓ
+    // (its plate joint lies on the sphere of radius u about G, at height h
+    // above the rail). Certainly reachable: both sliders inside Table 1's own
+    // stroke, 0.203–0.2925 m, where Table 1 skips no point.
+    let out_of_reach = |p: f64| (p * p + h * h).sqrt() - u > l;
+    let in_table1 = |p: f64| (0.203..=0.2925).contains(&p);
+    let (mut must_skip, mut must_keep, mut half) = (0, 0, 0);
+    for a in 0..21 {
+        for b in a..21 {
+            half += 1;
+            let (p1, p2) = (at(a), at(b));
+            if out_of_reach(p1) || out_of_reach(p2) {
+                must_skip += 1;
+            }
+            if in_table1(p1) && in_table1(p2) {
+                must_keep += 1;
+            }
+        }
+    }
+    assert_eq!((half, must_skip, must_keep), (231, 78, 45));
+    assert!(
+        (must_skip..=half - must_keep).contains(&i.skipped_points),
+        "{} skipped, expected {must_skip} to {}",
+        i.skipped_points,
+        half - must_keep
+    );
+    // Table 1 itself: every point has a pose.
+    let t1 = Indices::compute(&Geometry::table1(), &inputs);
+    assert_eq!(t1.skipped_points, 0);
+}
