@@ -355,7 +355,17 @@ fn the_pilots_keys_pause_resume_and_reset_the_ride() {
     let resumed = wait_log("state Running", paused);
     write_keys(&master, b"r");
     let reset = wait_log("ride crash (PilotReset)", resumed);
-    let washout = wait_log("state Washout (Crash)", reset);
+    // Washout, then park; a seat already at rest at neutral when the key
+    // comes washes out in the tick it starts, and the log shows only the
+    // park (seen in CI: `r` pressed 10 ms after the soft start ended).
+    let washout = wait_log(" (Crash)", reset);
+    let log = std::fs::read_to_string(&log_path).unwrap_or_default();
+    let line_start = log[..washout].rfind('\n').map_or(0, |i| i + 1);
+    let first = log[line_start..].lines().next().unwrap_or_default();
+    assert!(
+        first.ends_with("state Washout (Crash)") || first.ends_with("state Parking (Crash)"),
+        "after the reset: {first}"
+    );
     let flight_reset = wait_log("ride flight reset", reset);
     let parked = wait_log("state Parked", washout);
     let again = wait_log("ride re-engaging after Crash", parked.max(flight_reset));
