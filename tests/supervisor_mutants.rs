@@ -1072,3 +1072,72 @@ fn a_turntable_with_stops_beyond_half_a_turn_goes_to_neutral_itself_not_a_turn_r
     b.until(S::Parked, 20_000);
     b.assert_at(b.cfg.park);
 }
+
+/// A `SupervisorConfig` written field by field gets the checks the config
+/// files' validation gives one built by `SupervisorConfig::new`: each bad
+/// field is refused by `Supervisor::new` with its name, and the default one
+/// (its turntable has no stops) and one with stops on both sides are
+/// accepted.
+#[test]
+fn a_config_written_field_by_field_is_checked_before_a_supervisor_is_built() {
+    let good = SupervisorConfig::new(&CabinetConfig::default(), &ServoConfig::default()).unwrap();
+    assert!(good.validate().is_ok());
+    assert!(!good.limits[2].min.is_finite() && !good.limits[2].max.is_finite());
+    let mut stops = good;
+    stops.limits[2].min = -3.0;
+    stops.limits[2].max = 3.0;
+    assert!(Supervisor::new(stops).is_ok(), "a turntable with two stops");
+
+    type Edit = fn(&mut SupervisorConfig);
+    let cases: [(&str, Edit); 17] = [
+        ("supervisor.period_s", |c| c.period_s = 0.0),
+        ("supervisor.period_s", |c| c.period_s = f64::NAN),
+        ("supervisor.limits[2].max", |c| {
+            c.limits[2].min = -3.0;
+            c.limits[2].max = f64::INFINITY
+        }),
+        ("supervisor.limits[2].min", |c| {
+            c.limits[2].max = 3.0;
+            c.limits[2].min = f64::NEG_INFINITY
+        }),
+        ("supervisor.limits[0].max", |c| {
+            c.limits[0].max = f64::INFINITY
+        }),
+        ("supervisor.limits[1].min", |c| {
+            c.limits[1].min = f64::NEG_INFINITY
+        }),
+        ("supervisor.park[0]", |c| c.park[0] = c.limits[0].max + 1e-3),
+        ("supervisor.park[2]", |c| c.park[2] = f64::NAN),
+        ("supervisor.neutral[1]", |c| {
+            c.neutral[1] = c.limits[1].min - 1e-3
+        }),
+        ("supervisor.slow_speed_fraction", |c| {
+            c.slow_speed_fraction = 1.5
+        }),
+        ("supervisor.slow_accel_fraction", |c| {
+            c.slow_accel_fraction = 0.0
+        }),
+        ("supervisor.feed_timeout_s", |c| c.feed_timeout_s = 0.0),
+        ("supervisor.max_link_errors", |c| {
+            c.max_link_errors = f64::INFINITY
+        }),
+        ("supervisor.link_error_decay", |c| c.link_error_decay = -1.0),
+        ("supervisor.deadline_slack", |c| c.deadline_slack = f64::NAN),
+        ("supervisor.max_unacked", |c| c.max_unacked = 0),
+        ("supervisor.max_missed_deadlines", |c| {
+            c.max_missed_deadlines = 0
+        }),
+    ];
+    for (field, edit) in cases {
+        let mut c = good;
+        edit(&mut c);
+        let e = Supervisor::new(c).expect_err(field).to_string();
+        assert!(e.contains(&format!("`{field}`")), "{field}: {e}");
+    }
+    // Zero is allowed where it means "none".
+    let mut zero = good;
+    zero.link_error_decay = 0.0;
+    zero.deadline_slack = 0.0;
+    zero.pause_hold_s = 0.0;
+    assert!(Supervisor::new(zero).is_ok());
+}

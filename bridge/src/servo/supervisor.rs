@@ -271,6 +271,87 @@ impl SupervisorConfig {
         })
     }
 
+    /// Checks a configuration however it was built: the rules `new` gets
+    /// from the config files' validation, for a `SupervisorConfig` written
+    /// field by field (docs/design.md §10). The error names the field as
+    /// `supervisor.FIELD` and the limit.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |field: String, value: f64, limit: String| {
+            Err(ConfigError::Invalid {
+                field: format!("supervisor.{field}"),
+                value,
+                limit,
+            })
+        };
+        if !(self.period_s.is_finite() && self.period_s > 0.0) {
+            return bad(
+                "period_s".into(),
+                self.period_s,
+                "must be finite and > 0 s".into(),
+            );
+        }
+        for (i, l) in self.limits.iter().enumerate() {
+            let stops = [l.min.is_finite(), l.max.is_finite()];
+            let (ok, rule) = if i < 2 {
+                (stops == [true, true], "a slider's stroke must be finite, m")
+            } else {
+                (
+                    stops[0] == stops[1],
+                    "the turntable needs stops on both sides or none",
+                )
+            };
+            if !ok {
+                let (end, v) = if stops[0] {
+                    ("max", l.max)
+                } else {
+                    ("min", l.min)
+                };
+                return bad(format!("limits[{i}].{end}"), v, rule.into());
+            }
+        }
+        for (name, pose) in [("neutral", self.neutral), ("park", self.park)] {
+            for (i, (v, l)) in pose.iter().zip(&self.limits).enumerate() {
+                if !(v.is_finite() && *v >= l.min && *v <= l.max) {
+                    return bad(
+                        format!("{name}[{i}]"),
+                        *v,
+                        format!("must be finite and lie in [{}, {}]", l.min, l.max),
+                    );
+                }
+            }
+        }
+        for (field, v) in [
+            ("slow_speed_fraction", self.slow_speed_fraction),
+            ("slow_accel_fraction", self.slow_accel_fraction),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return bad(field.into(), v, "must lie in (0, 1]".into());
+            }
+        }
+        // (field, value, whether 0 is allowed, unit)
+        for (field, v, zero_ok, unit) in [
+            ("feed_timeout_s", self.feed_timeout_s, false, "s"),
+            ("max_link_errors", self.max_link_errors, false, "errors"),
+            ("link_error_decay", self.link_error_decay, true, "errors"),
+            ("deadline_slack", self.deadline_slack, true, "periods"),
+            ("pause_hold_s", self.pause_hold_s, true, "s"),
+        ] {
+            if !(v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0))) {
+                let op = if zero_ok { ">=" } else { ">" };
+                return bad(field.into(), v, format!("must be finite and {op} 0 {unit}"));
+            }
+        }
+        for (field, v) in [
+            ("max_unacked", self.max_unacked),
+            ("max_missed_deadlines", self.max_missed_deadlines),
+        ] {
+            if v == 0 {
+                return bad(field.into(), 0.0, "must be at least 1".into());
+            }
+        }
+        Ok(())
+    }
+
     /// The slow-phase limits of each axis.
     pub fn slow_limits(&self) -> [AxisLimits; 3] {
         self.limits.map(|l| AxisLimits {
@@ -324,6 +405,7 @@ fn limiters(
 impl Supervisor {
     /// A supervisor at rest at the park pose, Parked.
     pub fn new(cfg: SupervisorConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
         let main = limiters(cfg.limits, cfg.period_s, cfg.park)?;
         let slow = limiters(cfg.slow_limits(), cfg.period_s, cfg.park)?;
         Ok(Self {
