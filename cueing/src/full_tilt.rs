@@ -241,47 +241,6 @@ mod tests {
         assert!((clwf[1] - 0.4 * 1.5 / G0).abs() < 1e-9, "{clwf:?}");
     }
 
-    /// With `from_start`, a flight that starts in a sustained force does not
-    /// tilt to it, and a change after the start is rendered at the scale.
-    #[test]
-    fn from_start_renders_the_change_since_the_first_sample() {
-        let run = |from_start: bool| {
-            let p = CueingParams {
-                full_tilt: FullTiltParams {
-                    enabled: true,
-                    from_start,
-                    ..FullTiltParams::default()
-                },
-                ..CueingParams::default()
-            };
-            let mut f = Clwf::new(&p).unwrap();
-            let cruise = MotionInput {
-                specific_force: Vec3::new(0.3, 0.0, G0),
-                angular_velocity: Vec3::zeros(),
-            };
-            f.start(&cruise);
-            let mut held = f.step(&cruise, 0.0, 0.0).tilt[0];
-            for _ in 0..3000 {
-                held = f.step(&cruise, 0.0, 0.0).tilt[0];
-            }
-            let push = MotionInput {
-                specific_force: Vec3::new(1.3, 0.0, G0),
-                ..cruise
-            };
-            let mut pushed = held;
-            for _ in 0..4000 {
-                pushed = f.step(&push, 0.0, 0.0).tilt[0];
-            }
-            (held, pushed)
-        };
-        let (held, pushed) = run(true);
-        assert!(held.abs() < 1e-12, "{held}");
-        assert!((pushed + 1.0 / G0).abs() < 1e-9, "{pushed}");
-        let (held, pushed) = run(false);
-        assert!((held + 0.3 / G0).abs() < 1e-9, "{held}");
-        assert!((pushed + 1.3 / G0).abs() < 1e-9, "{pushed}");
-    }
-
     #[test]
     fn bad_values_are_named() {
         let mut p = CueingParams::default();

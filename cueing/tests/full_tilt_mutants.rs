@@ -1,52 +1,66 @@
 //! The full tilt (`[cueing.full_tilt]`, docs/design.md §5.6) where its own
 //! unit tests left it open (found with `cargo mutants --in-diff`, see
-//! docs/testing.md): `from_start` on the roll axis, and the cap allowed to
-//! equal the tilt-rate limit.
+//! docs/testing.md): `from_start` on both axes (the unit tests had pitch
+//! only), and the cap allowed to equal the tilt-rate limit.
 
 use cueing::frames::{MotionInput, Vec3, G0};
 use cueing::params::{CueingParams, FullTiltParams};
 use cueing::washout::Clwf;
 
+/// With `from_start`, a flight that starts in a sustained force does not
+/// tilt to it, and a change after the start is rendered at the scale; on
+/// both axes (pitch tilts to `−f_x/g`, roll to `+f_y/g`, both scales 1 by
+/// default).
 #[test]
-fn from_start_renders_the_lateral_force_change_since_the_first_sample() {
-    // Cruise with a steady sideways force, then more of it: with
-    // `from_start` the roll tilt renders only the change, g·γ = Δf_y (the
-    // default roll scale is 1); without, the whole force.
-    let run = |from_start: bool| {
-        let p = CueingParams {
-            full_tilt: FullTiltParams {
-                enabled: true,
-                from_start,
-                ..FullTiltParams::default()
-            },
-            ..CueingParams::default()
+fn from_start_renders_the_force_change_since_the_first_sample_on_both_axes() {
+    // (axis, unit force along it, sign of the tilt it asks for)
+    for (axis, unit, sign) in [
+        (0, Vec3::new(1.0, 0.0, 0.0), -1.0),
+        (1, Vec3::new(0.0, 1.0, 0.0), 1.0),
+    ] {
+        let run = |from_start: bool| {
+            let p = CueingParams {
+                full_tilt: FullTiltParams {
+                    enabled: true,
+                    from_start,
+                    ..FullTiltParams::default()
+                },
+                ..CueingParams::default()
+            };
+            let mut f = Clwf::new(&p).unwrap();
+            let up = Vec3::new(0.0, 0.0, G0);
+            let cruise = MotionInput {
+                specific_force: up + unit * 0.3,
+                angular_velocity: Vec3::zeros(),
+            };
+            f.start(&cruise);
+            let mut held = f.step(&cruise, 0.0, 0.0).tilt[axis];
+            for _ in 0..3000 {
+                held = f.step(&cruise, 0.0, 0.0).tilt[axis];
+            }
+            let push = MotionInput {
+                specific_force: up + unit * 1.3,
+                ..cruise
+            };
+            let mut pushed = held;
+            for _ in 0..4000 {
+                pushed = f.step(&push, 0.0, 0.0).tilt[axis];
+            }
+            (held, pushed)
         };
-        let mut f = Clwf::new(&p).unwrap();
-        let cruise = MotionInput {
-            specific_force: Vec3::new(0.0, 0.3, G0),
-            angular_velocity: Vec3::zeros(),
-        };
-        f.start(&cruise);
-        let mut held = 0.0;
-        for _ in 0..3000 {
-            held = f.step(&cruise, 0.0, 0.0).tilt[1];
-        }
-        let push = MotionInput {
-            specific_force: Vec3::new(0.0, 1.3, G0),
-            ..cruise
-        };
-        let mut pushed = held;
-        for _ in 0..4000 {
-            pushed = f.step(&push, 0.0, 0.0).tilt[1];
-        }
-        (held, pushed)
-    };
-    let (held, pushed) = run(true);
-    assert!(held.abs() < 1e-12, "{held}");
-    assert!((pushed - 1.0 / G0).abs() < 1e-9, "{pushed}");
-    let (held, pushed) = run(false);
-    assert!((held - 0.3 / G0).abs() < 1e-9, "{held}");
-    assert!((pushed - 1.3 / G0).abs() < 1e-9, "{pushed}");
+        let (held, pushed) = run(true);
+        assert!(held.abs() < 1e-12, "axis {axis}: {held}");
+        assert!(
+            (pushed - sign * 1.0 / G0).abs() < 1e-9,
+            "axis {axis}: {pushed}"
+        );
+        let (held, pushed) = run(false);
+        assert!((held - sign * 0.3 / G0).abs() < 1e-9, "axis {axis}: {held}");
+        assert!(
+            (pushed - sign * 1.3 / G0).abs() < 1e-9,
+            "axis {axis}: {pushed}"
+        );
+    }
 }
 
 #[test]
