@@ -25,6 +25,7 @@ pub mod roma;
 pub mod stage;
 pub mod tilt_return;
 pub mod washout;
+pub mod yaw_follow;
 
 pub use bounds::{BoxWorkspace, Interval, Workspace};
 pub use frames::{EulerPose, Vec3};

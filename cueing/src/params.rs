@@ -331,6 +331,41 @@ impl Default for FullTiltParams {
     }
 }
 
+/// The yaw follow (docs/design.md §5.7, [`crate::yaw_follow`]): a named
+/// option of the ROMA chain, off by default (the dissertation's yaw
+/// high-pass and YWF). When `enabled`, `roma` and `roma-accel` turn the
+/// turntable with the aircraft's yaw rate 1:1 and bring it home only at a
+/// rate that, added to the aircraft's yaw as the canal perceives it, stays
+/// under `quiet_rad_s`; `clwf` (the classical baseline) keeps its high-pass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct YawFollowParams {
+    /// Whether the ROMA chain uses it. Default false.
+    pub enabled: bool,
+    /// The level, rad/s, that the aircraft's perceived yaw rate plus the
+    /// return's rate stay under (validated > 0). Default 1.2°/s, 0.8 of the
+    /// yaw threshold (1.5°/s, Benson et al. 1989).
+    pub quiet_rad_s: f64,
+    /// Cap `v_r` on the return rate, rad/s (validated > 0 and at most
+    /// `quiet_rad_s`). Default 1°/s.
+    pub return_rate_rad_s: f64,
+    /// Break frequency `ω_r` of the return near home, rad/s (validated > 0
+    /// and at most `1/period_s`, so the return never crosses home). Default
+    /// 0.1: proportional within `v_r/ω_r` (10°) of home.
+    pub return_freq_rad_s: f64,
+}
+
+impl Default for YawFollowParams {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            quiet_rad_s: 1.2f64.to_radians(),
+            return_rate_rad_s: 1f64.to_radians(),
+            return_freq_rad_s: 0.1,
+        }
+    }
+}
+
 /// Bounds the cueing imposes on the commanded cockpit angles beyond the
 /// workspace's position intervals.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -430,6 +465,8 @@ pub struct CueingParams {
     pub tilt_return: TiltReturnParams,
     /// The ROMA chain's full tilt (off by default).
     pub full_tilt: FullTiltParams,
+    /// The ROMA chain's yaw follow (off by default).
+    pub yaw_follow: YawFollowParams,
 }
 
 impl Default for CueingParams {
@@ -449,6 +486,7 @@ impl Default for CueingParams {
             perceptual: PerceptualParams::default(),
             tilt_return: TiltReturnParams::default(),
             full_tilt: FullTiltParams::default(),
+            yaw_follow: YawFollowParams::default(),
         }
     }
 }
@@ -623,6 +661,25 @@ impl CueingParams {
                 field: "full_tilt.max_rate_rad_s",
                 value: ft.max_rate_rad_s,
                 reason: "must be at least tilt.rate_limit_rad_s when enabled",
+            });
+        }
+        let yf = &self.yaw_follow;
+        positive("yaw_follow.quiet_rad_s", yf.quiet_rad_s)?;
+        positive("yaw_follow.return_rate_rad_s", yf.return_rate_rad_s)?;
+        if yf.return_rate_rad_s > yf.quiet_rad_s {
+            return Err(ParamError::Invalid {
+                field: "yaw_follow.return_rate_rad_s",
+                value: yf.return_rate_rad_s,
+                reason: "must be at most yaw_follow.quiet_rad_s",
+            });
+        }
+        positive("yaw_follow.return_freq_rad_s", yf.return_freq_rad_s)?;
+        if yf.return_freq_rad_s * t > 1.0 {
+            // The return is integrated per step: above 1/T it would cross home.
+            return Err(ParamError::Invalid {
+                field: "yaw_follow.return_freq_rad_s",
+                value: yf.return_freq_rad_s,
+                reason: "must be at most 1 / period_s",
             });
         }
         Ok(())

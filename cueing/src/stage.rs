@@ -33,6 +33,7 @@ use crate::frames::{Angle, EulerPose, MotionInput, PoseAngles};
 use crate::params::{Algorithm, CueingParams, ParamError};
 use crate::roma::{solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
+use crate::yaw_follow::YawFollow;
 use serde::Serialize;
 
 /// How close to a pitch bound (rad) the step re-plans pitch against every
@@ -187,6 +188,8 @@ pub struct Cueing {
     kp_eff: f64,
     /// The acceleration-space blend, under [`Algorithm::RomaAccel`].
     accel_blend: Option<AccelBlend>,
+    /// The ROMA chain's yaw follow (docs/design.md §5.7), when enabled.
+    yaw_follow: Option<YawFollow>,
 }
 
 impl Cueing {
@@ -209,6 +212,11 @@ impl Cueing {
             kp_eff: params.roma.kp * (params.roma.kp_reference_period_s / t).powi(2),
             accel_blend: (params.algorithm == Algorithm::RomaAccel)
                 .then(|| AccelBlend::new(&params.roma_accel, t)),
+            yaw_follow: if params.yaw_follow.enabled && params.algorithm != Algorithm::Clwf {
+                Some(YawFollow::new(&params.yaw_follow, t)?)
+            } else {
+                None
+            },
             p: params,
         })
     }
@@ -271,6 +279,9 @@ impl Cueing {
             if !self.started {
                 self.clwf.start(input);
                 self.started = true;
+                if let Some(yf) = &mut self.yaw_follow {
+                    yf.start(input.angular_velocity.z);
+                }
             }
             self.clwf.step_at(input, &here.pitch, &here.roll)
         };
@@ -298,9 +309,13 @@ impl Cueing {
         let indiff = p.washout.yaw_indifference_rad_s;
         let (bz, ywf) = if roma {
             let rate = if rejected { 0.0 } else { cl.euler_rate_hp[0] };
-            match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
-                Some(x) => (x, tz != 0.0),
-                None => (tz + t * rate, false),
+            match self.yaw_follow.as_mut().filter(|_| !rejected) {
+                // The yaw follow (docs/design.md §5.7) in place of the YWF.
+                Some(yf) => (tz + t * yf.rate(cl.yaw_rate, tz), false),
+                None => match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
+                    Some(x) => (x, tz != 0.0),
+                    None => (tz + t * rate, false),
+                },
             }
         } else {
             (cl.command[0], false)
