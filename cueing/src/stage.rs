@@ -310,8 +310,11 @@ impl Cueing {
         let (bz, ywf) = if roma {
             let rate = if rejected { 0.0 } else { cl.euler_rate_hp[0] };
             match self.yaw_follow.as_mut().filter(|_| !rejected) {
-                // The yaw follow (docs/design.md §5.7) in place of the YWF.
-                Some(yf) => (tz + t * yf.rate(cl.yaw_rate, tz), false),
+                // The yaw follow (docs/design.md §5.7) in place of the YWF:
+                // the body yaw rate, which the seat's small pitch and roll
+                // pass almost unchanged to the head (the Euler rate would add
+                // `sin γ·q` of a pitch rate the seat does not render).
+                Some(yf) => (tz + t * yf.rate(input.angular_velocity.z, tz), false),
                 None => match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
                     Some(x) => (x, tz != 0.0),
                     None => (tz + t * rate, false),

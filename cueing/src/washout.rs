@@ -32,9 +32,6 @@ pub struct ClwfOutput {
     /// high-passed, `[yaw, pitch, roll]`, rad/s (pitch and roll under the
     /// perceptual washout: the rate it decided, [`crate::perceptual`]).
     pub euler_rate_hp: [f64; 3],
-    /// The Euler yaw rate at the cockpit pose before the high-pass, rad/s
-    /// (what the yaw follow renders, [`crate::yaw_follow`]).
-    pub yaw_rate: f64,
     /// The integrated rate channel `θ_att`, `[yaw, pitch, roll]`, rad.
     pub attitude: [f64; 3],
     /// The classical command `b = θ_att + θ_tilt`, `[yaw, pitch, roll]`, rad
@@ -224,7 +221,6 @@ impl Clwf {
             sustained: lp,
             tilt,
             euler_rate_hp: rates,
-            yaw_rate: euler[0],
             attitude: att,
             command: [att[0], att[1] + tilt[0], att[2] + tilt[1]],
         }

@@ -13,8 +13,8 @@
 //! 0.017 rad/s), and it was the whole of ROMA's loss to the still seat; the
 //! MPC renders yaw 1:1 and has none.
 //!
-//! The option decides the yaw rate itself, from the aircraft's Euler yaw rate
-//! `e` (at the cockpit pose, not high-passed) and the turntable's angle `θ`:
+//! The option decides the yaw rate itself, from the aircraft's body yaw rate
+//! `e` (not high-passed) and the turntable's angle `θ`:
 //!
 //! ```text
 //! p̂   = canal_yaw(e)                            the aircraft's yaw as the canal perceives it
@@ -114,7 +114,7 @@ impl YawFollow {
         -theta.signum() * (self.return_freq * theta.abs()).min(room)
     }
 
-    /// One step: the aircraft's Euler yaw rate `yaw_rate` (rad/s) and the
+    /// One step: the aircraft's body yaw rate `yaw_rate` (rad/s) and the
     /// turntable's angle `theta` (rad) in, the turntable's yaw rate (rad/s)
     /// out: `yaw_rate` plus the return.
     #[inline]
