@@ -7,6 +7,8 @@
 //!    within its bounds; `input_rejected` is set.
 //! 2. CLWF ([`Clwf`]): onset `â_hp`, tilt, rate channel `θ_att`, command `b`.
 //! 3. Yaw: YWF ([`ywf_target`]) then ROMA on `[yaw_interval]`, then AWF 3.55/3.56.
+//!    With the yaw follow (docs/design.md §5.7, [`crate::yaw_follow`]) the
+//!    ROMA chain's yaw target is its rate in place of the YWF's.
 //! 4. Pitch: ROMA on the pitch interval at the new yaw that holds for every
 //!    roll the roll axis can reach this step (the intersection of
 //!    `pitch_interval(yaw_(k+1), r)` at both ends of roll's reach), then
