@@ -272,13 +272,27 @@ mod tests {
     }
 
     #[test]
-    fn a_constant_rate_at_start_is_not_perceived() {
+    fn a_constant_rate_at_start_is_not_perceived_and_a_change_after_it_is() {
         let mut y = YawFollow::new(&on(), T).unwrap();
         y.start(0.05);
         for _ in 0..100 {
             y.rate(0.05, 0.0);
             assert!(y.perceived().abs() < 1e-12);
         }
+        // A step of +0.05 rad/s on top: the canal's answer, as the report's
+        // model gives it (τ_S = 0.1 s, τ_L = 10.2 s: most of it after 0.5 s).
+        let mut canal = CanalFilter::new(&CanalParams::default(), 2, T).unwrap();
+        canal.start(0.0);
+        for _ in 0..50 {
+            y.rate(0.1, 0.0);
+            let want = canal.step(0.05);
+            assert!(
+                (y.perceived() - want).abs() < 1e-12,
+                "{} vs {want}",
+                y.perceived()
+            );
+        }
+        assert!(y.perceived() > 0.9 * 0.05, "{}", y.perceived());
     }
 
     #[test]
