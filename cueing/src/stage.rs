@@ -7,6 +7,8 @@
 //!    within its bounds; `input_rejected` is set.
 //! 2. CLWF ([`Clwf`]): onset `â_hp`, tilt, rate channel `θ_att`, command `b`.
 //! 3. Yaw: YWF ([`ywf_target`]) then ROMA on `[yaw_interval]`, then AWF 3.55/3.56.
+//!    With the yaw follow (docs/design.md §5.7, [`crate::yaw_follow`]) the
+//!    ROMA chain's yaw target is its rate in place of the YWF's.
 //! 4. Pitch: ROMA on the pitch interval at the new yaw that holds for every
 //!    roll the roll axis can reach this step (the intersection of
 //!    `pitch_interval(yaw_(k+1), r)` at both ends of roll's reach), then
@@ -33,6 +35,7 @@ use crate::frames::{Angle, EulerPose, MotionInput, PoseAngles};
 use crate::params::{Algorithm, CueingParams, ParamError};
 use crate::roma::{solve_tracking, AxisConstraints, AxisSolution, KktCase, Multipliers};
 use crate::washout::{awf_pitch_roll, awf_yaw, ywf_target, Clwf, ClwfOutput};
+use crate::yaw_follow::YawFollow;
 use serde::Serialize;
 
 /// How close to a pitch bound (rad) the step re-plans pitch against every
@@ -187,6 +190,8 @@ pub struct Cueing {
     kp_eff: f64,
     /// The acceleration-space blend, under [`Algorithm::RomaAccel`].
     accel_blend: Option<AccelBlend>,
+    /// The ROMA chain's yaw follow (docs/design.md §5.7), when enabled.
+    yaw_follow: Option<YawFollow>,
 }
 
 impl Cueing {
@@ -209,6 +214,11 @@ impl Cueing {
             kp_eff: params.roma.kp * (params.roma.kp_reference_period_s / t).powi(2),
             accel_blend: (params.algorithm == Algorithm::RomaAccel)
                 .then(|| AccelBlend::new(&params.roma_accel, t)),
+            yaw_follow: if params.yaw_follow.enabled && params.algorithm != Algorithm::Clwf {
+                Some(YawFollow::new(&params.yaw_follow, t)?)
+            } else {
+                None
+            },
             p: params,
         })
     }
@@ -271,6 +281,9 @@ impl Cueing {
             if !self.started {
                 self.clwf.start(input);
                 self.started = true;
+                if let Some(yf) = &mut self.yaw_follow {
+                    yf.start(input.angular_velocity.z);
+                }
             }
             self.clwf.step_at(input, &here.pitch, &here.roll)
         };
@@ -298,9 +311,16 @@ impl Cueing {
         let indiff = p.washout.yaw_indifference_rad_s;
         let (bz, ywf) = if roma {
             let rate = if rejected { 0.0 } else { cl.euler_rate_hp[0] };
-            match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
-                Some(x) => (x, tz != 0.0),
-                None => (tz + t * rate, false),
+            match self.yaw_follow.as_mut().filter(|_| !rejected) {
+                // The yaw follow (docs/design.md §5.7) in place of the YWF:
+                // the body yaw rate, which the seat's small pitch and roll
+                // pass almost unchanged to the head (the Euler rate would add
+                // `sin γ·q` of a pitch rate the seat does not render).
+                Some(yf) => (tz + t * yf.rate(input.angular_velocity.z, tz), false),
+                None => match ywf_target(tz, rate, indiff, t, self.yaw_accel_step) {
+                    Some(x) => (x, tz != 0.0),
+                    None => (tz + t * rate, false),
+                },
             }
         } else {
             (cl.command[0], false)
