@@ -315,7 +315,8 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
     let w = sane_weight(w);
     let num = b + w * c;
     let den = 1.0 + w;
-    let mut unconstrained = num / den;
+    // With W = 0 (yaw, CLWF) `den` is exactly 1 and `num / 1` is `num`.
+    let mut unconstrained = if w == 0.0 { num } else { num / den };
     if !unconstrained.is_finite() {
         // b or c non-finite (never from the stage; guard for direct callers).
         unconstrained = 0.5 * (k.rate.lo + k.rate.hi);

@@ -317,7 +317,9 @@ impl Cueing {
                 ywf,
                 sz.set,
             );
-            (sz.set.clamp(x), acted)
+            // Unchanged, `x` is the solver's answer, already in its set
+            // (clamping it again gives the same bits).
+            (if acted { sz.set.clamp(x) } else { x }, acted)
         } else {
             (sz.theta, false)
         };
@@ -388,6 +390,10 @@ impl Cueing {
         let (roll, dr) = self.axis(2, cl.command[2], -cl.onset[1], roll_iv, pr_rate[1], roma);
 
         self.prev_target = [sz.unconstrained, dp.unconstrained, dr.unconstrained];
+        // The next step's CLWF needs pitch's and roll's sines and cosines:
+        // compute them here, back to back and before the divisions below.
+        pitch_at.sin_cos();
+        let roll_sc = roll.sin_cos();
         let next = [yaw, pitch, roll];
         let mut rate = [0.0; 3];
         let mut acc = [0.0; 3];
@@ -402,7 +408,7 @@ impl Cueing {
         self.cur_sin_cos = [
             yaw_at.known_sin_cos(),
             pitch_at.known_sin_cos(),
-            Some(roll.sin_cos()),
+            Some(roll_sc),
         ];
         CueingOutput {
             pose: EulerPose::new(yaw, pitch, roll),
@@ -467,7 +473,8 @@ impl Cueing {
             let frac = p.washout.software_bound_fraction;
             let (x, acted) =
                 awf_pitch_roll(th, s.theta, frac * k.position.lo, frac * k.position.hi);
-            (s.set.clamp(x), acted)
+            // As for yaw: an unchanged answer is already in its set.
+            (if acted { s.set.clamp(x) } else { x }, acted)
         } else {
             (s.theta, false)
         };
