@@ -63,6 +63,30 @@ impl Interval {
     }
 }
 
+/// `a.max(b)` for an `a` that is not NaN, the same bits as `f64::max`
+/// (`b` when `b > a`, else `a`, also when `b` is NaN or equal) in one
+/// compare instead of its NaN handling of `a`: a speed-only helper of the
+/// step (units of `a`).
+#[inline(always)]
+pub(crate) fn max_from(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a.min(b)` for an `a` that is not NaN, the same bits as `f64::min` (see
+/// [`max_from`]; units of `a`).
+#[inline(always)]
+pub(crate) fn min_from(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
 /// The reachable set of cockpit poses, as the cueing needs it each step.
 ///
 /// All angles are cockpit Euler angles in the platform frame (rad), rates in
@@ -173,5 +197,41 @@ mod tests {
         assert!(a.intersect(&b).is_empty());
         assert!(!a.is_empty());
         assert!(Interval::new(f64::NAN, 1.0).is_empty());
+    }
+
+    /// The NaN-free `max`/`min` give `f64::max`/`min`'s bits for every `a`
+    /// that is not NaN, whatever `b` is (signed zeros, infinities, NaN).
+    #[test]
+    fn nan_free_max_min_match_the_std_ones_bit_for_bit() {
+        use std::hint::black_box;
+        let v = [
+            f64::NEG_INFINITY,
+            -1.5,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            5e-324,
+            0.25,
+            1.5,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        for &a in v.iter().filter(|a| !a.is_nan()) {
+            for &b in &v {
+                let (a, b) = (black_box(a), black_box(b));
+                assert_eq!(
+                    max_from(a, b).to_bits(),
+                    a.max(b).to_bits(),
+                    "max({a}, {b})"
+                );
+                assert_eq!(
+                    min_from(a, b).to_bits(),
+                    a.min(b).to_bits(),
+                    "min({a}, {b})"
+                );
+            }
+        }
     }
 }

@@ -39,7 +39,7 @@
 //! such form; its multiplier is then given for the linear form
 //! `±(θ − end) ≤ 0`: `μ = |2·((1 + W)·θ* − (b + W·c))|`.
 
-use crate::bounds::Interval;
+use crate::bounds::{max_from, min_from, Interval};
 use serde::{Deserialize, Serialize};
 
 /// Which constraint decided the step (the dissertation's cases, extended).
@@ -222,6 +222,32 @@ impl AxisConstraints {
         }
         (s, ok)
     }
+
+    /// [`AxisConstraints::feasible_set`], the same bits, for acceleration
+    /// window ends that are not NaN (then every interval it starts a
+    /// `max`/`min` from is free of NaN too, see [`max_from`]; speed only).
+    #[inline(always)]
+    fn feasible_set_no_nan(&self) -> (Interval, bool) {
+        let mut s = self.acceleration;
+        let mut ok = true;
+        for next in [self.rate, meet_from(&self.position, &self.braking)] {
+            let i = meet_from(&s, &next);
+            if i.is_empty() {
+                ok = false;
+                let x = toward(&s, &next);
+                s = Interval::new(x, x);
+            } else {
+                s = i;
+            }
+        }
+        (s, ok)
+    }
+}
+
+/// `s.intersect(t)` for an `s` with no NaN end, the same bits.
+#[inline(always)]
+fn meet_from(s: &Interval, t: &Interval) -> Interval {
+    Interval::new(max_from(s.lo, t.lo), min_from(s.hi, t.hi))
 }
 
 /// The point of the non-empty `s` nearest to `target` (or to its midpoint
@@ -317,12 +343,25 @@ pub fn solve(b: f64, c: f64, w: f64, k: &AxisConstraints) -> AxisSolution {
     let den = 1.0 + w;
     // With W = 0 (yaw, CLWF) `den` is exactly 1 and `num / 1` is `num`.
     let mut unconstrained = if w == 0.0 { num } else { num / den };
-    if !unconstrained.is_finite() {
+    let finite = unconstrained.is_finite();
+    if !finite {
         // b or c non-finite (never from the stage; guard for direct callers).
         unconstrained = 0.5 * (k.rate.lo + k.rate.hi);
     }
-    let (s, ok) = k.feasible_set();
-    let theta = s.clamp(unconstrained);
+    // With no NaN in the acceleration window (every stage's answer) the
+    // feasible set, and with a finite optimum the clamp, take the NaN-free
+    // forms: the same bits, fewer instructions.
+    let no_nan = !(k.acceleration.lo.is_nan() || k.acceleration.hi.is_nan());
+    let (s, ok) = if no_nan {
+        k.feasible_set_no_nan()
+    } else {
+        k.feasible_set()
+    };
+    let theta = if no_nan && finite {
+        min_from(max_from(unconstrained, s.lo), s.hi)
+    } else {
+        s.clamp(unconstrained)
+    };
     let mut mu = Multipliers::default();
     let case = if !ok {
         KktCase::Recovery
@@ -449,5 +488,50 @@ mod tests {
         let s = solve(0.3, 0.0, 0.0, &k);
         assert_eq!(s.case, KktCase::Recovery);
         assert!((s.theta - (0.3 - 6e-4)).abs() < 1e-12);
+    }
+
+    /// The NaN-free feasible set (the speed path of [`solve`]) is the plain
+    /// one bit for bit, over windows that meet, miss, are empty, unbounded
+    /// or NaN, whenever the acceleration window has no NaN end.
+    #[test]
+    fn nan_free_feasible_set_is_the_plain_one() {
+        let v = [
+            f64::NEG_INFINITY,
+            -0.3,
+            -0.1,
+            -0.0,
+            0.0,
+            1e-4,
+            0.1,
+            0.3,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let ivs: Vec<Interval> = v
+            .iter()
+            .flat_map(|&lo| v.iter().map(move |&hi| Interval::new(lo, hi)))
+            .collect();
+        let bits = |(s, ok): (Interval, bool)| (s.lo.to_bits(), s.hi.to_bits(), ok);
+        let mut n = 0;
+        for acc in ivs.iter().filter(|i| !(i.lo.is_nan() || i.hi.is_nan())) {
+            for rate in ivs.iter().step_by(3) {
+                for pos in ivs.iter().filter(|i| !(i.lo.is_nan() || i.hi.is_nan())) {
+                    for brk in ivs.iter().step_by(7) {
+                        let k = AxisConstraints {
+                            position: *pos,
+                            rate: *rate,
+                            acceleration: *acc,
+                            braking: *brk,
+                            theta_k: 0.0,
+                            accel_step: 1e-4,
+                        };
+                        let (want, got) = (bits(k.feasible_set()), bits(k.feasible_set_no_nan()));
+                        assert_eq!(got, want, "{k:?}");
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert!(n > 100_000, "{n}");
     }
 }
