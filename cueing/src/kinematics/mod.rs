@@ -22,7 +22,7 @@ pub mod x2;
 pub mod x360;
 
 pub use geometry::{Geometry, GeometryError, GeometryParams};
-pub use workspace::EMPTY_INTERVAL;
+pub use workspace::{SearchStats, EMPTY_INTERVAL};
 pub use x2::{BaseAngles, X2};
 pub use x360::{MotorCommand, X360};
 
@@ -511,6 +511,31 @@ mod tests {
         assert!((g.0[0] - 1.0).abs() < 1e-15 && g.0[1..].iter().all(|c| c.abs() < 1e-15));
         let d = Dual::new(2.0, 1.0).rsqrt();
         assert!((d.d + 0.5 * 2f64.powf(-1.5)).abs() < 1e-15);
+    }
+
+    /// `rsqrt` of `f64` and of both lanes of [`Dual2`] against
+    /// `1/sqrt(v)` and its derivative `−v'/(2·v^1.5)`, and each lane against
+    /// [`Dual`] bit for bit (the doc's promise). No workspace search calls
+    /// these two today (only the [`Jet`] and [`Dual`] forms), so nothing
+    /// else would see them wrong.
+    #[test]
+    fn rsqrt_of_f64_and_dual2_is_the_reciprocal_root_and_its_derivative() {
+        for v in [0.25, 2.0, 7.5] {
+            let want = 1.0 / v.sqrt();
+            assert!((Scalar::rsqrt(v) - want).abs() < 1e-15 * want, "{v}");
+            let d = [0.3, -1.7];
+            let x = Dual2::new(v, d).rsqrt();
+            assert!((x.v - want).abs() < 1e-15 * want, "{v}");
+            for (k, &dk) in d.iter().enumerate() {
+                let slope = -0.5 * dk * v.powf(-1.5);
+                assert!((x.d[k] - slope).abs() < 1e-14 * slope.abs(), "{v} lane {k}");
+                let lane = Dual::new(v, dk).rsqrt();
+                assert_eq!(
+                    (x.v.to_bits(), x.d[k].to_bits()),
+                    (lane.v.to_bits(), lane.d.to_bits())
+                );
+            }
+        }
     }
 
     #[test]

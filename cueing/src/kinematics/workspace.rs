@@ -28,6 +28,7 @@ use super::x360::{cockpit_dirs, X360};
 use super::{Dual, Dual2, Jet, Scalar};
 use crate::bounds::{Interval, Workspace};
 use crate::frames::{Angle, EulerPose, PoseAngles};
+use std::cell::Cell;
 
 /// The empty interval `[+∞, −∞]` returned when no angle is reachable.
 pub const EMPTY_INTERVAL: Interval = Interval {
@@ -43,6 +44,49 @@ const CONVERGED_STEP: f64 = 1e-6;
 
 /// Largest Newton step along an axis, rad.
 const MAX_STEP: f64 = 0.35;
+
+/// Counts of the work the cockpit-interval searches did, summed over every
+/// search they were passed to (diagnostics for tests and benchmarks:
+/// [`X360::pitch_interval_with_stats`], [`X360::roll_interval_with_stats`]).
+/// The plain [`Workspace`] methods count nothing and pay nothing for it;
+/// the intervals are the same bit for bit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SearchStats {
+    /// Searches, count.
+    pub searches: u32,
+    /// Ends found by the series fast path at the reachable origin, count.
+    pub series_ends: u32,
+    /// Exact probes the series path made (all ends, those handed on to the
+    /// fallback included), count.
+    pub series_probes: u32,
+    /// Ends handed to the fallback edge search, count.
+    pub fallback_edges: u32,
+    /// Searches whose origin was not reachable, so that the fallback first
+    /// looked for a reachable start, count.
+    pub start_searches: u32,
+    /// Exact probes the fallback made (start and edge searches), count.
+    pub fallback_probes: u32,
+}
+
+/// Where a search counts its work: `()` (the plain API; every call is a
+/// no-op the optimiser removes) or a [`Cell`] of [`SearchStats`].
+trait Tally {
+    fn add(&self, f: impl FnOnce(&mut SearchStats));
+}
+
+impl Tally for () {
+    #[inline(always)]
+    fn add(&self, _: impl FnOnce(&mut SearchStats)) {}
+}
+
+impl Tally for Cell<SearchStats> {
+    #[inline(always)]
+    fn add(&self, f: impl FnOnce(&mut SearchStats)) {
+        let mut s = self.get();
+        f(&mut s);
+        self.set(s);
+    }
+}
 
 /// Up to two roots in (−π, π] of `a·cos x + b·sin x = r`.
 fn trig_roots(a: f64, b: f64, r: f64) -> ([f64; 2], usize) {
@@ -514,6 +558,7 @@ impl X360 {
         ca: f64,
         fixed: (f64, f64),
         along_roll: bool,
+        tally: &impl Tally,
     ) -> [Option<f64>; 2] {
         let gp = self.geometry().params();
         let (h, u, l) = (gp.pivot_height, gp.plate_radius, gp.link_length);
@@ -607,7 +652,12 @@ impl X360 {
         // Both ends' first probes side by side (independent), then their
         // corrections; a further probe only where one is not yet exact.
         let x = [first(0), first(1)];
-        let probe = |x: Option<f64>| x.and_then(|x| self.dirs_probe(sa, ca, x, fixed, along_roll));
+        let probe = |x: Option<f64>| {
+            x.and_then(|x| {
+                tally.add(|s| s.series_probes += 1);
+                self.dirs_probe(sa, ca, x, fixed, along_roll)
+            })
+        };
         let pr = [probe(x[0]), probe(x[1])];
         let mut out = [None; 2];
         for j in 0..2 {
@@ -630,16 +680,65 @@ impl X360 {
     /// The reachable interval along one cockpit axis.
     #[inline(always)]
     fn axis_interval(&self, yaw: &Angle, fixed: &Angle, along_roll: bool) -> Interval {
+        self.axis_interval_counted(yaw, fixed, along_roll, &())
+    }
+
+    /// [`X360::pitch_interval_at`](Workspace::pitch_interval_at) at `yaw`
+    /// and `roll` (rad), adding the work it did to `stats`.
+    pub fn pitch_interval_with_stats(
+        &self,
+        yaw: f64,
+        roll: f64,
+        stats: &mut SearchStats,
+    ) -> Interval {
+        let cell = Cell::new(*stats);
+        let i = self.axis_interval_counted(&Angle::new(yaw), &Angle::new(roll), false, &cell);
+        *stats = cell.get();
+        i
+    }
+
+    /// [`X360::roll_interval_at`](Workspace::roll_interval_at) at `yaw` and
+    /// `pitch` (rad), adding the work it did to `stats`.
+    pub fn roll_interval_with_stats(
+        &self,
+        yaw: f64,
+        pitch: f64,
+        stats: &mut SearchStats,
+    ) -> Interval {
+        let cell = Cell::new(*stats);
+        let i = self.axis_interval_counted(&Angle::new(yaw), &Angle::new(pitch), true, &cell);
+        *stats = cell.get();
+        i
+    }
+
+    /// [`X360::axis_interval`], counting its work into `tally`.
+    #[inline(always)]
+    fn axis_interval_counted(
+        &self,
+        yaw: &Angle,
+        fixed: &Angle,
+        along_roll: bool,
+        tally: &impl Tally,
+    ) -> Interval {
+        tally.add(|s| s.searches += 1);
         if !(yaw.rad().is_finite() && fixed.rad().is_finite()) {
             return EMPTY_INTERVAL;
         }
         let (sa, ca) = yaw.sin_cos();
         let fixed = fixed.sin_cos();
-        let probe = |x: f64| self.probe(sa, ca, x, fixed, along_roll);
+        let probe = |x: f64| {
+            tally.add(|s| s.fallback_probes += 1);
+            self.probe(sa, ca, x, fixed, along_roll)
+        };
         if let Some(series) = self.series_at_zero(sa, ca, fixed, along_roll) {
             // The usual case: 0 is reachable and the series there predicts
             // both ends closely; one exact probe per end finishes them.
-            let [lo, hi] = self.series_ends(&series, sa, ca, fixed, along_roll);
+            let [lo, hi] = self.series_ends(&series, sa, ca, fixed, along_roll, tally);
+            let found = lo.is_some() as u32 + hi.is_some() as u32;
+            tally.add(|s| {
+                s.series_ends += found;
+                s.fallback_edges += 2 - found;
+            });
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 return Interval::new(lo, hi);
             }
@@ -648,9 +747,11 @@ impl X360 {
             let hi = hi.unwrap_or_else(|| self.edge(&probe, start, 1.0));
             return Interval::new(lo, hi);
         }
+        tally.add(|s| s.start_searches += 1);
         let Some(start) = self.find_inside(&probe) else {
             return EMPTY_INTERVAL;
         };
+        tally.add(|s| s.fallback_edges += 2);
         let lo = self.edge(&probe, start, -1.0);
         let hi = self.edge(&probe, start, 1.0);
         Interval::new(lo, hi)
@@ -951,6 +1052,45 @@ mod tests {
                 assert_eq!(seat.inverse_at(a), seat.inverse(&pose));
             }
         }
+    }
+
+    /// The probe the fallback starts from when 0 is reachable
+    /// ([`AxisSeries::probe`], from the series' first two coefficients) is
+    /// the exact probe at 0 ([`X360::probe`], dual numbers through the trig
+    /// functions): slider positions, slopes, the violation and the slope of
+    /// its active piece. Yaw 0 at fixed 0 is included: there both sliders sit
+    /// at the same place along roll, with opposite slopes, so the tie in the
+    /// active piece must break the same way.
+    #[test]
+    fn the_series_start_probe_is_the_exact_probe_at_the_origin() {
+        let seat = X360::table1();
+        let g = seat.geometry();
+        let mut n = 0;
+        for iy in -12..=12 {
+            let yaw = 0.25 * iy as f64;
+            let (sa, ca) = f64::sin_cos(yaw);
+            for ix in -40..=40 {
+                let fixed = f64::sin_cos(0.005 * ix as f64);
+                for along_roll in [false, true] {
+                    let Some(series) = seat.series_at_zero(sa, ca, fixed, along_roll) else {
+                        continue;
+                    };
+                    let got = series.probe(g);
+                    let want = seat.probe(sa, ca, 0.0, fixed, along_roll).unwrap();
+                    let at = (yaw, ix, along_roll);
+                    assert_eq!(got.x, 0.0);
+                    for i in 0..2 {
+                        assert!((got.p[i] - want.p[i]).abs() < 1e-15, "{at:?}");
+                        assert!((got.dp[i] - want.dp[i]).abs() < 1e-14, "{at:?}");
+                    }
+                    assert!((got.g - want.g).abs() < 1e-15, "{at:?}");
+                    assert!(got.g <= 0.0, "{at:?}");
+                    assert!((got.dg - want.dg).abs() < 1e-14, "{at:?}");
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 2500, "{n}");
     }
 
     #[test]
