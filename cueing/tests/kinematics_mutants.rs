@@ -12,7 +12,7 @@ use cueing::bounds::Workspace;
 use cueing::frames::{EulerPose, PoseAngles};
 use cueing::kinematics::{
     BaseAngles, Geometry, GeometryError, GeometryParams, KinematicsError, MotorCommand,
-    STROKE_TOLERANCE, X2, X360,
+    SearchStats, STROKE_TOLERANCE, X2, X360,
 };
 use nalgebra::{Matrix2, Matrix3, Vector3};
 use std::f64::consts::{PI, TAU};
@@ -564,4 +564,84 @@ fn each_end_of_a_cockpit_interval_puts_a_slider_on_its_stroke_end() {
     }
     assert!(ends > 800, "{ends}");
     assert!(worst < 1e-13, "an end is {worst} m off its stroke end");
+}
+
+/// Every end of the cockpit pitch and roll intervals over a dense grid
+/// (48 yaws × 161 fixed angles in ±0.2 rad × both axes, 15 456 searches)
+/// against the closure written out here: the end's slider sits on its
+/// stroke end, the other inside, to what each search path promises.
+///
+/// * Ends from the series fast path ([`SearchStats::series_ends`] = 2 for
+///   the search): within 3e-15 m. Its cubic correction is accepted once the
+///   step is below 2e-5 rad, and the terms it neglects are then of order
+///   step⁴·|R⁗/R′| ≈ 1e-19 rad, so what is left is the rounding of the
+///   closure (positions ≈ 0.25 m, ulp 5.6e-17 m, a dozen operations in the
+///   split and the closure): 5.8e-16 m is the worst seen, the bound five
+///   times that. A wrong curvature term in the correction moves ends by
+///   ~1e-12 rad (~1e-13 m), which the 432 ordinary poses above miss.
+/// * Ends from the fallback edge search: within 1e-10 m (a tenth of
+///   [`STROKE_TOLERANCE`]); its Newton stops at a step below 1e-6 rad, exact
+///   to ~1e-12 rad (1.06e-11 m is the worst seen).
+#[test]
+fn every_end_of_a_dense_grid_of_intervals_is_exact_to_rounding() {
+    let params = table1();
+    let seat = X360::table1();
+    let mut ends = [0, 0];
+    let mut worst = [0.0f64; 2];
+    let mut worst_at = [(0.0, 0.0, false); 2];
+    for iy in 0..48 {
+        let yaw = -3.1 + 6.2 * iy as f64 / 47.0;
+        for ix in -80..=80 {
+            let fixed = 0.0025 * ix as f64;
+            for along_roll in [false, true] {
+                let mut st = SearchStats::default();
+                let i = if along_roll {
+                    seat.roll_interval_with_stats(yaw, fixed, &mut st)
+                } else {
+                    seat.pitch_interval_with_stats(yaw, fixed, &mut st)
+                };
+                if i.is_empty() {
+                    continue;
+                }
+                // 0: both ends from the series; 1: a fallback in the search.
+                let path = (st.series_ends < 2) as usize;
+                for end in [i.lo, i.hi] {
+                    let pose = if along_roll {
+                        EulerPose::new(yaw, fixed, end)
+                    } else {
+                        EulerPose::new(yaw, end, fixed)
+                    };
+                    let (base, _) = split_by_matrices(&pose);
+                    let p = closure(&params, base).unwrap();
+                    let on_end = p
+                        .iter()
+                        .map(|&q| (q - params.p_min).abs().min((q - params.p_max).abs()))
+                        .fold(f64::INFINITY, f64::min);
+                    let outside = p
+                        .iter()
+                        .map(|&q| (params.p_min - q).max(q - params.p_max))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let off = on_end.max(outside);
+                    if off > worst[path] {
+                        worst[path] = off;
+                        worst_at[path] = (yaw, fixed, along_roll);
+                    }
+                    ends[path] += 1;
+                }
+            }
+        }
+    }
+    assert!(ends[0] > 20_000 && ends[1] > 2_000, "{ends:?}");
+    assert!(
+        worst[0] < 3e-15,
+        "a series end is {} m off its stroke end at {:?}",
+        worst[0],
+        worst_at[0]
+    );
+    assert!(
+        worst[1] < 1e-10,
+        "a fallback end is {} m off its stroke end at {:?}",
+        worst[1],
+        worst_at[1]
+    );
 }
