@@ -7,7 +7,7 @@
 //! "Kinematics workspace and mod" in `docs/testing.md`) fail here.
 
 use cueing::bounds::Workspace;
-use cueing::kinematics::{SearchStats, X360};
+use cueing::kinematics::{Geometry, GeometryParams, SearchStats, X360};
 
 /// One search along pitch (`along_roll == false`) or roll, counted.
 fn counted(
@@ -201,4 +201,48 @@ fn the_fallback_finds_a_start_and_both_ends_within_its_probe_budget() {
     // And on average close to the usual cost, not the worst case.
     let mean = probes as f64 / searches as f64;
     assert!(mean < 10.0, "{mean} probes a search");
+}
+
+/// A longer stroke (0.19–0.31 m, Table 1 otherwise) reaches ends out to
+/// 0.4 rad, where the series' first prediction is off by more than the
+/// 2e-5 rad below which one cubic correction is accepted: there the series
+/// path probes again at the corrected point (at most three exact probes an
+/// end) instead of handing the end to the fallback. Over 48 yaws × 21
+/// fixed angles (±0.2 rad by 0.02) × both axes, more than half the
+/// searches with a reachable origin take such a second probe, and at most
+/// 1 % fall back (2 of 1 832 seen).
+#[test]
+fn far_ends_are_probed_again_rather_than_handed_to_the_fallback() {
+    let params = GeometryParams {
+        p_min: 0.19,
+        p_max: 0.31,
+        ..GeometryParams::default()
+    };
+    let seat = X360::new(Geometry::new(params).unwrap(), 0.25).unwrap();
+    let (mut n, mut reprobed, mut fell_back) = (0, 0, 0);
+    let mut widest: f64 = 0.0;
+    for iy in 0..48 {
+        let yaw = -3.1 + 6.2 * iy as f64 / 47.0;
+        for ix in -10..=10 {
+            let fixed = 0.02 * ix as f64;
+            for along_roll in [false, true] {
+                let mut st = SearchStats::default();
+                let i = counted(&seat, yaw, fixed, along_roll, &mut st);
+                if !i.contains(0.0) {
+                    continue;
+                }
+                n += 1;
+                widest = widest.max(i.hi).max(-i.lo);
+                assert!(st.series_probes <= 6, "{yaw} {fixed} {along_roll} {st:?}");
+                if st.fallback_edges > 0 {
+                    fell_back += 1;
+                } else if st.series_probes > 2 {
+                    reprobed += 1;
+                }
+            }
+        }
+    }
+    assert!(n > 1_500 && widest > 0.35, "{n} {widest}");
+    assert!(2 * reprobed > n, "{reprobed} of {n} probed an end again");
+    assert!(100 * fell_back <= n, "{fell_back} of {n} fell back");
 }
