@@ -186,7 +186,9 @@ impl PerceptionParams {
             .iter()
             .chain(&t.specific_force_mps2)
         {
-            positive("thresholds", *v)?;
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(PerceptionError::Threshold(*v));
+            }
         }
         Ok(())
     }
