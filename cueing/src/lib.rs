@@ -23,6 +23,7 @@ pub mod perceptual;
 pub mod pose_limiter;
 pub mod roma;
 pub mod stage;
+pub mod tilt_lead;
 pub mod tilt_return;
 pub mod washout;
 pub mod yaw_follow;

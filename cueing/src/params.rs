@@ -316,6 +316,13 @@ pub struct FullTiltParams {
     /// steady state, which a recorded trace need not be (docs/design.md
     /// §5.6). Default false.
     pub from_start: bool,
+    /// How far the ROMA chain's tilt may lead the seat's angle outward, both
+    /// axes, rad (validated finite and > 0 when set; docs/design.md §5.8).
+    /// Where the workspace holds the seat, a tilt beyond it only winds up,
+    /// and when the force ends it must come back from there before the seat
+    /// moves; with a lead limit it waits within that distance of the seat.
+    /// Default none (no limit).
+    pub max_lead_rad: Option<f64>,
 }
 
 impl Default for FullTiltParams {
@@ -327,6 +334,7 @@ impl Default for FullTiltParams {
             force_weight: 1.0,
             max_rate_rad_s: 5f64.to_radians(),
             from_start: false,
+            max_lead_rad: None,
         }
     }
 }
@@ -656,6 +664,9 @@ impl CueingParams {
         unit_fraction("full_tilt.roll_scale", ft.roll_scale)?;
         non_negative("full_tilt.force_weight", ft.force_weight)?;
         positive("full_tilt.max_rate_rad_s", ft.max_rate_rad_s)?;
+        if let Some(c) = ft.max_lead_rad {
+            positive("full_tilt.max_lead_rad", c)?;
+        }
         if ft.enabled && ft.max_rate_rad_s < self.tilt.rate_limit_rad_s {
             return Err(ParamError::Invalid {
                 field: "full_tilt.max_rate_rad_s",

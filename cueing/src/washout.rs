@@ -72,6 +72,10 @@ pub struct Clwf {
     /// The sustained force the tilt is measured from, x and y, m/s² (0
     /// unless `tilt_from_start`).
     tilt_origin: [f64; 2],
+    /// How far the tilt may lead the seat outward, rad (the full tilt's
+    /// `max_lead_rad`, docs/design.md §5.8; `None` when not set or not in
+    /// the ROMA chain).
+    max_lead: Option<f64>,
     onset: [HighPass3; 2],
     sustained: [LowPass2; 2],
     tilt: [TiltLimiter; 2],
@@ -137,6 +141,7 @@ impl Clwf {
             ks_over_g: scale.map(|s| s / G0),
             tilt_from_start: full && p.full_tilt.from_start,
             tilt_origin: [0.0; 2],
+            max_lead: p.full_tilt.max_lead_rad.filter(|_| full),
             onset: [onset; 2],
             sustained: [lp; 2],
             tilt,
@@ -186,6 +191,14 @@ impl Clwf {
         let w = &u.angular_velocity;
         let raw = [self.onset[0].step(f.x), self.onset[1].step(f.y)];
         let lp = [self.sustained[0].step(f.x), self.sustained[1].step(f.y)];
+        if let Some(m) = self.max_lead {
+            // The tilt waits where the seat is held (docs/design.md §5.8):
+            // its command (rate attitude + tilt) at most `m` beyond the
+            // seat's angle, outward.
+            for (i, seat) in [pitch.rad(), roll.rad()].into_iter().enumerate() {
+                self.tilt[i].hold_lead(seat - self.attitude[i + 1], m);
+            }
+        }
         let tilt = [
             self.tilt[0].step(-self.ks_over_g[0] * (lp[0] - self.tilt_origin[0])),
             self.tilt[1].step(self.ks_over_g[1] * (lp[1] - self.tilt_origin[1])),
@@ -356,6 +369,22 @@ impl TiltLimiter {
     /// The largest change per step, rad.
     pub fn max_step(&self) -> f64 {
         self.max_step
+    }
+
+    /// Holds the output within `m` (rad) beyond `seat` (rad) on the side away
+    /// from home (docs/design.md §5.8): an output further out than
+    /// `seat ± m` is moved back to it, and its last step, if outward, is
+    /// dropped. Inward of the seat it is left alone.
+    pub fn hold_lead(&mut self, seat: f64, m: f64) {
+        if let Some(b) = crate::tilt_lead::lead_bound(self.y, seat, m) {
+            // Moved back toward home: an outward last step is dropped.
+            self.v = if b > 0.0 {
+                self.v.min(0.0)
+            } else {
+                self.v.max(0.0)
+            };
+            self.y = b;
+        }
     }
 
     /// At rest at `y` (rad).
