@@ -9,6 +9,7 @@
 //! with positive pitch tipping the nose **down** and positive roll lifting the
 //! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.
 
+pub mod after_effect;
 pub mod blend;
 pub mod bounds;
 pub mod design;

@@ -323,6 +323,12 @@ pub struct FullTiltParams {
     /// moves; with a lead limit it waits within that distance of the seat.
     /// Default none (no limit).
     pub max_lead_rad: Option<f64>,
+    /// Gain `k` on the otoliths' memory of the pitch tilt the seat did not
+    /// render (docs/design.md §5.8, [`crate::after_effect`]), dimensionless,
+    /// validated in [0, 1) (a feedback on the seat's own angle: 1 and above
+    /// never decays or grows). `1 − τL/τa` = 0.596 cancels the perceived
+    /// after-effect. Default 0 (off).
+    pub after_effect_gain: f64,
 }
 
 impl Default for FullTiltParams {
@@ -335,6 +341,7 @@ impl Default for FullTiltParams {
             max_rate_rad_s: 5f64.to_radians(),
             from_start: false,
             max_lead_rad: None,
+            after_effect_gain: 0.0,
         }
     }
 }
@@ -664,6 +671,13 @@ impl CueingParams {
         unit_fraction("full_tilt.roll_scale", ft.roll_scale)?;
         non_negative("full_tilt.force_weight", ft.force_weight)?;
         positive("full_tilt.max_rate_rad_s", ft.max_rate_rad_s)?;
+        if !(0.0..1.0).contains(&ft.after_effect_gain) {
+            return Err(ParamError::Invalid {
+                field: "full_tilt.after_effect_gain",
+                value: ft.after_effect_gain,
+                reason: "must be in [0, 1)",
+            });
+        }
         if let Some(c) = ft.max_lead_rad {
             positive("full_tilt.max_lead_rad", c)?;
         }

@@ -3,6 +3,7 @@
 //! yaw washout filter [`ywf_target`] (3.54) and the adaptive washout filter
 //! [`awf_yaw`], [`awf_pitch_roll`] (3.55–3.58).
 
+use crate::after_effect::AfterEffect;
 use crate::bounds::Interval;
 use crate::filters::{FilterError, HighPass2, HighPass3, LowPass2};
 use crate::frames::{Angle, MotionInput, G0};
@@ -76,6 +77,9 @@ pub struct Clwf {
     /// `max_lead_rad`, docs/design.md §5.8; `None` when not set or not in
     /// the ROMA chain).
     max_lead: Option<f64>,
+    /// The otoliths' after-effect on the pitch tilt (docs/design.md §5.8),
+    /// when the full tilt's `after_effect_gain` is above 0 in the ROMA chain.
+    after: Option<AfterEffect>,
     onset: [HighPass3; 2],
     sustained: [LowPass2; 2],
     tilt: [TiltLimiter; 2],
@@ -142,6 +146,8 @@ impl Clwf {
             tilt_from_start: full && p.full_tilt.from_start,
             tilt_origin: [0.0; 2],
             max_lead: p.full_tilt.max_lead_rad.filter(|_| full),
+            after: (full && p.full_tilt.after_effect_gain > 0.0)
+                .then(|| AfterEffect::new(p.full_tilt.after_effect_gain, t)),
             onset: [onset; 2],
             sustained: [lp; 2],
             tilt,
@@ -167,6 +173,9 @@ impl Clwf {
             self.sustained[i].reset_steady(v);
             self.tilt[i].reset_to(0.0);
             self.tilt_origin[i] = if self.tilt_from_start { v } else { 0.0 };
+        }
+        if let Some(a) = &mut self.after {
+            a.reset();
         }
         // [yaw, pitch, roll] ← [ω_z, ω_y, ω_x] (the Euler rates at home);
         // the rate high-passes are steady at their inputs.
@@ -199,8 +208,15 @@ impl Clwf {
                 self.tilt[i].hold_lead(seat - self.attitude[i + 1], m);
             }
         }
+        let u_pitch = -self.ks_over_g[0] * (lp[0] - self.tilt_origin[0]);
+        // The otoliths' after-effect (docs/design.md §5.8): the seat's tilt
+        // is its pitch less the rate attitude.
+        let u_pitch = match &mut self.after {
+            Some(a) => a.target(u_pitch, pitch.rad() - self.attitude[1]),
+            None => u_pitch,
+        };
         let tilt = [
-            self.tilt[0].step(-self.ks_over_g[0] * (lp[0] - self.tilt_origin[0])),
+            self.tilt[0].step(u_pitch),
             self.tilt[1].step(self.ks_over_g[1] * (lp[1] - self.tilt_origin[1])),
         ];
         // Body rates to Z-Y-X Euler rates at the cockpit pose (platform frame,
