@@ -9,6 +9,7 @@
 //! with positive pitch tipping the nose **down** and positive roll lifting the
 //! **left** side. [`frames`] holds the one conversion from JSBSim's body axes.
 
+pub mod after_effect;
 pub mod blend;
 pub mod bounds;
 pub mod design;
@@ -23,6 +24,7 @@ pub mod perceptual;
 pub mod pose_limiter;
 pub mod roma;
 pub mod stage;
+pub mod tilt_lead;
 pub mod tilt_return;
 pub mod washout;
 pub mod yaw_follow;

@@ -316,6 +316,19 @@ pub struct FullTiltParams {
     /// steady state, which a recorded trace need not be (docs/design.md
     /// §5.6). Default false.
     pub from_start: bool,
+    /// How far the ROMA chain's tilt may lead the seat's angle outward, both
+    /// axes, rad (validated finite and > 0 when set; docs/design.md §5.8).
+    /// Where the workspace holds the seat, a tilt beyond it only winds up,
+    /// and when the force ends it must come back from there before the seat
+    /// moves; with a lead limit it waits within that distance of the seat.
+    /// Default none (no limit).
+    pub max_lead_rad: Option<f64>,
+    /// Gain `k` on the otoliths' memory of the pitch tilt the seat did not
+    /// render (docs/design.md §5.8, [`crate::after_effect`]), dimensionless,
+    /// validated in [0, 1) (a feedback on the seat's own angle: 1 and above
+    /// never decays or grows). `1 − τL/τa` = 0.596 cancels the perceived
+    /// after-effect. Default 0 (off).
+    pub after_effect_gain: f64,
 }
 
 impl Default for FullTiltParams {
@@ -327,6 +340,8 @@ impl Default for FullTiltParams {
             force_weight: 1.0,
             max_rate_rad_s: 5f64.to_radians(),
             from_start: false,
+            max_lead_rad: None,
+            after_effect_gain: 0.0,
         }
     }
 }
@@ -656,6 +671,16 @@ impl CueingParams {
         unit_fraction("full_tilt.roll_scale", ft.roll_scale)?;
         non_negative("full_tilt.force_weight", ft.force_weight)?;
         positive("full_tilt.max_rate_rad_s", ft.max_rate_rad_s)?;
+        if !(0.0..1.0).contains(&ft.after_effect_gain) {
+            return Err(ParamError::Invalid {
+                field: "full_tilt.after_effect_gain",
+                value: ft.after_effect_gain,
+                reason: "must be in [0, 1)",
+            });
+        }
+        if let Some(c) = ft.max_lead_rad {
+            positive("full_tilt.max_lead_rad", c)?;
+        }
         if ft.enabled && ft.max_rate_rad_s < self.tilt.rate_limit_rad_s {
             return Err(ParamError::Invalid {
                 field: "full_tilt.max_rate_rad_s",
