@@ -88,9 +88,7 @@ impl AfterEffect {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frames::{MotionInput, Vec3, G0};
     use crate::params::{Algorithm, CueingParams, FullTiltParams};
-    use crate::washout::Clwf;
 
     #[test]
     fn a_seat_on_its_target_leaves_the_target_alone() {
@@ -158,26 +156,9 @@ mod tests {
                 ..FullTiltParams::default()
             };
             p.tilt_return.enabled = true;
-            let mut f = Clwf::new(&p).unwrap();
-            let rest = MotionInput {
-                specific_force: Vec3::new(0.0, 0.0, G0),
-                angular_velocity: Vec3::zeros(),
-            };
-            f.start(&rest);
-            let brake = MotionInput {
-                specific_force: Vec3::new(-3.5, 0.0, G0),
-                ..rest
-            };
-            let n = (8.0 / p.period_s) as usize;
-            let mut seat = 0.0_f64;
-            let mut low = 0.0_f64;
-            for k in 0..3 * n {
-                let u = if k < n { &brake } else { &rest };
-                let c = f.step(u, seat, 0.0).command[1];
-                seat = c.clamp(-0.1, 0.1);
-                low = low.min(c);
-            }
-            low
+            crate::tilt_lead::tests::held_braking(&p, 0.1)
+                .iter()
+                .fold(0.0_f64, |low, &(c, _)| low.min(c))
         };
         let g = AfterEffect::model_gain();
         let low = run(Algorithm::Roma, g);

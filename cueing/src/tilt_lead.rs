@@ -39,7 +39,7 @@ pub fn lead_bound(y: f64, seat: f64, m: f64) -> Option<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::frames::{MotionInput, Vec3, G0};
     use crate::params::{Algorithm, CueingParams, FullTiltParams};
@@ -62,22 +62,12 @@ mod tests {
         assert_eq!(lead_bound(0.0, 0.25, 0.125), None);
     }
 
-    /// Flies a 3.5 m/s² braking for 8 s then none, with the seat's pitch held
-    /// at `hold` rad (a workspace bound) and otherwise following the
-    /// command; returns per tick (command pitch, seat pitch).
-    fn braking(alg: Algorithm, lead: Option<f64>, hold: f64) -> Vec<(f64, f64)> {
-        let mut p = CueingParams {
-            algorithm: alg,
-            ..CueingParams::default()
-        };
-        p.tilt.rate_limit_rad_s = 2f64.to_radians();
-        p.full_tilt = FullTiltParams {
-            enabled: true,
-            pitch_scale: 0.65,
-            max_lead_rad: lead,
-            ..FullTiltParams::default()
-        };
-        let mut f = Clwf::new(&p).unwrap();
+    /// Flies a 3.5 m/s² braking for 8 s then none through the CLWF of `p`,
+    /// with the seat's pitch held within ±`hold` rad (a workspace bound) and
+    /// otherwise following the command; returns per tick (command pitch,
+    /// seat pitch), rad. Shared with `after_effect`'s tests.
+    pub(crate) fn held_braking(p: &CueingParams, hold: f64) -> Vec<(f64, f64)> {
+        let mut f = Clwf::new(p).unwrap();
         let rest = MotionInput {
             specific_force: Vec3::new(0.0, 0.0, G0),
             angular_velocity: Vec3::zeros(),
@@ -97,6 +87,23 @@ mod tests {
             out.push((c, seat));
         }
         out
+    }
+
+    /// [`held_braking`] with the full tilt of scale 0.65 and the lead limit
+    /// `lead`, for `alg`.
+    fn braking(alg: Algorithm, lead: Option<f64>, hold: f64) -> Vec<(f64, f64)> {
+        let mut p = CueingParams {
+            algorithm: alg,
+            ..CueingParams::default()
+        };
+        p.tilt.rate_limit_rad_s = 2f64.to_radians();
+        p.full_tilt = FullTiltParams {
+            enabled: true,
+            pitch_scale: 0.65,
+            max_lead_rad: lead,
+            ..FullTiltParams::default()
+        };
+        held_braking(&p, hold)
     }
 
     #[test]
