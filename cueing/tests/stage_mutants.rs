@@ -530,7 +530,8 @@ fn near_a_pitch_bound_both_axes_plan_against_where_the_other_comes_to_rest() {
 /// Beyond the software bound (`software_bound_fraction` of the yaw
 /// interval) the yaw returns home at the indifference rate (3.55), never
 /// faster, and arrives; inside it, at rest, the yaw washout (3.54) does the
-/// same. Started at rest at 57° and at −50° on the ±60° seat (soft ±54°).
+/// same, with the AWF idle. Started at rest at 57° and at −50° on the ±60°
+/// seat (soft ±54°).
 #[test]
 fn yaw_returns_home_at_the_indifference_rate() {
     let p = CueingParams::default();
@@ -543,6 +544,7 @@ fn yaw_returns_home_at_the_indifference_rate() {
         cue.follow(&at, &at);
         let mut peak = 0.0f64;
         let mut beyond = 0;
+        let mut inside = 0;
         let mut home = None;
         for k in 0..6000 {
             let was = cue.pose().yaw;
@@ -557,6 +559,11 @@ fn yaw_returns_home_at_the_indifference_rate() {
             if was.abs() > 0.9 * 60f64.to_radians() {
                 beyond += 1;
                 assert!(o.diag.yaw.awf_active, "{start} tick {k}");
+            } else if was.abs() < 0.85 * 60f64.to_radians() && was.abs() > 0.1 {
+                // Inside the soft bound, on either side, the AWF is idle
+                // (away from home, where it snaps the last step).
+                inside += 1;
+                assert!(!o.diag.yaw.awf_active, "{start} tick {k}: AWF at {was}");
             }
             if o.pose.yaw == 0.0 && home.is_none() {
                 home = Some(k);
@@ -573,5 +580,6 @@ fn yaw_returns_home_at_the_indifference_rate() {
         if start > 0.0 {
             assert!(beyond > 50, "{beyond}");
         }
+        assert!(inside > 500, "{start}: {inside}");
     }
 }
