@@ -18,7 +18,8 @@ use cueing::{Algorithm, Cueing, CueingParams};
 /// Pitch and roll limit each other: `|β| ≤ P − k·|γ|` and `|γ| ≤ R − k·|β|`
 /// (an octagon); yaw ±Y. With `nose_down_only`, only the upper pitch bound
 /// moves with roll (`−P ≤ β ≤ P − k·|γ|`, `|γ| ≤ R − k·max(β, 0)`), so the
-/// two ends of a pitch interval change separately.
+/// two ends of a pitch interval change separately; with `mirror` as well,
+/// pitch is mirrored (`β → −β`), so only the lower bound moves.
 #[derive(Clone, Copy)]
 struct Diamond {
     p: f64,
@@ -26,10 +27,26 @@ struct Diamond {
     k: f64,
     y: f64,
     nose_down_only: bool,
+    mirror: bool,
+}
+
+impl Diamond {
+    /// The same seat, but for one that only the upper pitch bound moves on
+    /// (`mirror` undone).
+    fn unmirrored(&self) -> Self {
+        Self {
+            mirror: false,
+            ..*self
+        }
+    }
 }
 
 impl Workspace for Diamond {
-    fn pitch_interval(&self, _yaw: f64, roll: f64) -> Interval {
+    fn pitch_interval(&self, yaw: f64, roll: f64) -> Interval {
+        if self.mirror {
+            let iv = self.unmirrored().pitch_interval(yaw, roll);
+            return Interval::new(-iv.hi, -iv.lo);
+        }
         let hi = self.p - self.k * roll.abs();
         if self.nose_down_only {
             Interval::new(-self.p, hi)
@@ -37,7 +54,10 @@ impl Workspace for Diamond {
             Interval::symmetric(hi)
         }
     }
-    fn roll_interval(&self, _yaw: f64, pitch: f64) -> Interval {
+    fn roll_interval(&self, yaw: f64, pitch: f64) -> Interval {
+        if self.mirror {
+            return self.unmirrored().roll_interval(yaw, -pitch);
+        }
         let b = if self.nose_down_only {
             pitch.max(0.0)
         } else {
@@ -52,6 +72,9 @@ impl Workspace for Diamond {
 
 /// How far the pose `(β, γ)` is outside the diamond, rad (≤ 0 inside).
 fn outside(ws: &Diamond, pitch: f64, roll: f64) -> f64 {
+    if ws.mirror {
+        return outside(&ws.unmirrored(), -pitch, roll);
+    }
     if ws.nose_down_only {
         (pitch + ws.k * roll.abs() - ws.p)
             .max(-ws.p - pitch)
@@ -86,13 +109,19 @@ fn corner_drive(k: usize) -> MotionInput {
 #[test]
 fn a_coupled_workspace_is_kept_whenever_the_constraints_meet() {
     for alg in [Algorithm::Roma, Algorithm::RomaAccel, Algorithm::Clwf] {
-        for (k, nose_down_only) in [(0.3, false), (0.6, false), (0.6, true)] {
+        for (k, nose_down_only, mirror) in [
+            (0.3, false, false),
+            (0.6, false, false),
+            (0.6, true, false),
+            (0.6, true, true),
+        ] {
             let ws = Diamond {
                 p: 0.15,
                 r: 0.18,
                 k,
                 y: 0.8,
                 nose_down_only,
+                mirror,
             };
             let mut cue = Cueing::new(CueingParams {
                 algorithm: alg,
@@ -458,12 +487,14 @@ fn rest_point(now: f64, next: f64, a: f64) -> f64 {
 /// sets meet and the axis did not have to recover.
 #[test]
 fn near_a_pitch_bound_both_axes_plan_against_where_the_other_comes_to_rest() {
-    for (alg, nose_down_only) in [
-        (Algorithm::Roma, false),
-        (Algorithm::RomaAccel, false),
-        (Algorithm::Clwf, false),
-        (Algorithm::Roma, true),
-        (Algorithm::Clwf, true),
+    for (alg, nose_down_only, mirror) in [
+        (Algorithm::Roma, false, false),
+        (Algorithm::RomaAccel, false, false),
+        (Algorithm::Clwf, false, false),
+        (Algorithm::Roma, true, false),
+        (Algorithm::Clwf, true, false),
+        (Algorithm::Roma, true, true),
+        (Algorithm::Clwf, true, true),
     ] {
         let ws = Diamond {
             p: 0.15,
@@ -471,6 +502,7 @@ fn near_a_pitch_bound_both_axes_plan_against_where_the_other_comes_to_rest() {
             k: 0.6,
             y: 0.8,
             nose_down_only,
+            mirror,
         };
         let p = CueingParams {
             algorithm: alg,
