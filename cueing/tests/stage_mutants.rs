@@ -42,9 +42,9 @@ impl Diamond {
 }
 
 impl Workspace for Diamond {
-    fn pitch_interval(&self, yaw: f64, roll: f64) -> Interval {
+    fn pitch_interval(&self, _yaw: f64, roll: f64) -> Interval {
         if self.mirror {
-            let iv = self.unmirrored().pitch_interval(yaw, roll);
+            let iv = self.unmirrored().pitch_interval(0.0, roll);
             return Interval::new(-iv.hi, -iv.lo);
         }
         let hi = self.p - self.k * roll.abs();
@@ -54,9 +54,10 @@ impl Workspace for Diamond {
             Interval::symmetric(hi)
         }
     }
-    fn roll_interval(&self, yaw: f64, pitch: f64) -> Interval {
+    fn roll_interval(&self, _yaw: f64, pitch: f64) -> Interval {
         if self.mirror {
-            return self.unmirrored().roll_interval(yaw, -pitch);
+            // The seat does not depend on yaw.
+            return self.unmirrored().roll_interval(0.0, -pitch);
         }
         let b = if self.nose_down_only {
             pitch.max(0.0)
