@@ -605,9 +605,11 @@ fn the_drives_are_released_only_once_the_measured_seat_is_parked() {
                 b.assert_at(b.cfg.park);
                 assert_eq!(b.sup.state(), S::Parking);
                 b.lag = [0.0; 3];
-                // One tick to report the seat caught up, then the run of
-                // settled statuses (tests/supervisor_settle.rs).
-                for _ in 0..bridge::servo::supervisor::SETTLED_STATUSES {
+                // One tick to report the seat caught up, one whose status
+                // shows it has stopped moving (the catch-up was a jump),
+                // then the run of settled statuses
+                // (tests/supervisor_settle.rs).
+                for _ in 0..bridge::servo::supervisor::SETTLED_STATUSES + 1 {
                     assert!(!b.step(|i| i.shutdown = true).parked, "{lag:?}");
                 }
                 let out = b.step(|i| i.shutdown = true);
@@ -623,6 +625,50 @@ fn the_drives_are_released_only_once_the_measured_seat_is_parked() {
         ),
         (slider_tol, turntable_tol)
     );
+}
+
+/// A seat inside the park tolerance but still moving (a drive creeping back
+/// from an overshoot at 5 mm/s, 50 µm a status) is not released; once its
+/// statuses stop moving it is, after the run of settled statuses
+/// (`SETTLED_STEP_SLIDER_M`, docs/design.md §10.5).
+#[test]
+fn a_seat_still_moving_inside_the_tolerance_is_not_released() {
+    use bridge::servo::supervisor::{SETTLED_SLIDER_M, SETTLED_STATUSES, SETTLED_STEP_SLIDER_M};
+    let step = 5e-5;
+    // Faster than "still", and slow enough to spend more statuses inside
+    // the tolerance than the settled run needs.
+    assert!(step > SETTLED_STEP_SLIDER_M);
+    assert!(1.7 * SETTLED_SLIDER_M / step > f64::from(SETTLED_STATUSES + 1));
+    let mut b = Bench::new();
+    b.engage();
+    // Park, with the seat held 1 mm off its command until the command has
+    // arrived at the park pose.
+    b.lag = [1e-3, 1e-3, 0.0];
+    for _ in 0..20_000 {
+        assert!(!b.step(|i| i.shutdown = true).parked);
+        if b.sup.state() == S::Parking
+            && (0..3).all(|i| (b.outs.last().unwrap().position[i] - b.cfg.park[i]).abs() < 1e-12)
+        {
+            break;
+        }
+    }
+    b.assert_at(b.cfg.park);
+    // Creep through the tolerance: +0.19 mm down to −0.16 mm, 50 µm a tick.
+    let mut off = 0.9 * SETTLED_SLIDER_M;
+    while off > -0.8 * SETTLED_SLIDER_M {
+        b.lag = [off, off, 0.0];
+        assert!(
+            !b.step(|i| i.shutdown = true).parked,
+            "released while moving at {off}"
+        );
+        off -= step;
+    }
+    // Stopped (inside the tolerance): the status that shows the last move
+    // (it reports the pose of the tick before), then the settled run.
+    for _ in 0..SETTLED_STATUSES {
+        assert!(!b.step(|i| i.shutdown = true).parked);
+    }
+    assert!(b.step(|i| i.shutdown = true).parked);
 }
 
 // ---- The ride's states (docs/design.md §10.6): pause, resume, the washout

@@ -1,6 +1,7 @@
 //! The release of the drives at the end of a park: only a seat that the
 //! controller's statuses find settled at the park pose on
-//! `SETTLED_STATUSES` ticks in a row is released (docs/design.md §10.5). One
+//! `SETTLED_STATUSES` ticks in a row, each status within
+//! `SETTLED_STEP_SLIDER_M` of the one before, is released (docs/design.md §10.5). One
 //! status inside the tolerance can be a seat swinging through it: released
 //! there, its drives brake where they are and it comes to rest off the park
 //! pose (a flake of `tests/source_ride.rs` under load, 2026-12-21: the
@@ -101,11 +102,13 @@ fn a_seat_swinging_through_the_park_pose_is_not_released() {
         assert!(!out.parked);
     }
     // Settled for the whole run: released on its last tick, not before.
-    for n in 1..=SETTLED_STATUSES + 1 {
+    // The first status inside shows a jump from outside (the seat was still
+    // moving), so the run starts on the second.
+    for n in 1..=SETTLED_STATUSES + 2 {
         let out = s.tick(1, IN, true);
         // The status of tick n is counted on tick n; the state changes at
         // the end of the tick that completes the run.
-        assert_eq!(out.parked, n == SETTLED_STATUSES, "tick {n} of the run");
+        assert_eq!(out.parked, n == SETTLED_STATUSES + 1, "tick {n} inside");
         if out.parked {
             assert_eq!(out.state, S::Parked);
             assert_eq!(out.flags, 0, "drives released");
@@ -125,8 +128,9 @@ fn ticks_without_a_new_status_do_not_count_as_settled() {
         let out = s.tick(0, IN, true);
         assert_eq!(out.state, S::Parking);
     }
-    // That status was the first of the run; the rest of it releases.
-    for n in 2..=SETTLED_STATUSES {
+    // That status showed the seat arriving from outside (a move, so it did
+    // not count); the run of new ones releases.
+    for n in 1..=SETTLED_STATUSES {
         assert_eq!(
             s.tick(1, IN, true).parked,
             n == SETTLED_STATUSES,

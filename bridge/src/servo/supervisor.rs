@@ -57,6 +57,14 @@ pub const SETTLED_TURNTABLE_RAD: f64 = 5e-3;
 /// (docs/design.md §10.5): one status inside the tolerance can be a seat
 /// passing through it.
 pub const SETTLED_STATUSES: u32 = 3;
+/// How far a slider's measured position may move from one status to the
+/// next and still count as at rest for the release, m (2 mm/s at 100 Hz):
+/// a seat inside the tolerance but still moving, for example a virtual or
+/// real drive returning from an overshoot, is not released (§10.5). An
+/// encoder must resolve it (a count of at most 20 µm).
+pub const SETTLED_STEP_SLIDER_M: f64 = 2e-5;
+/// The turntable's counterpart of [`SETTLED_STEP_SLIDER_M`], rad.
+pub const SETTLED_STEP_TURNTABLE_RAD: f64 = 5e-4;
 
 /// The supervisor's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -551,9 +559,28 @@ impl Supervisor {
         }
     }
 
+    /// Whether the measured pose moved by at most [`SETTLED_STEP_SLIDER_M`]
+    /// / [`SETTLED_STEP_TURNTABLE_RAD`] since the status before (`None`
+    /// before the first: not known to be still; no measured pose: nothing
+    /// to wait for).
+    fn measured_still(before: Option<[f64; 3]>, now: Option<[f64; 3]>) -> bool {
+        match (before, now) {
+            (_, None) => true,
+            (None, Some(_)) => false,
+            (Some(b), Some(m)) => (0..3).all(|i| {
+                let step = if i < 2 {
+                    SETTLED_STEP_SLIDER_M
+                } else {
+                    SETTLED_STEP_TURNTABLE_RAD
+                };
+                (m[i] - b[i]).abs() <= step
+            }),
+        }
+    }
+
     /// Whether the seat itself is at the goal: no measured pose (nothing
     /// reports one), or [`SETTLED_STATUSES`] ticks in a row whose new status
-    /// found it settled.
+    /// found it settled and still.
     fn seat_at_rest(&self) -> bool {
         self.measured.is_none() || self.settled_run >= SETTLED_STATUSES
     }
@@ -619,13 +646,15 @@ impl Supervisor {
         }
         if link.acks_expected {
             self.controller_faults = link.faults;
+            let before = self.measured;
             if let Some(m) = link.measured {
                 if m.iter().all(|x| x.is_finite()) {
                     self.measured = Some(m);
                 }
             }
             if link.statuses > 0 {
-                self.settled_run = if self.arrived() && self.measured_settled() {
+                let still = Self::measured_still(before, self.measured);
+                self.settled_run = if self.arrived() && self.measured_settled() && still {
                     self.settled_run.saturating_add(1)
                 } else {
                     0
