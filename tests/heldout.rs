@@ -18,7 +18,7 @@
 //! in `tests/golden.rs`. Regenerate on purpose only, with
 //!
 //! ```sh
-//! XMOTION_UPDATE_GOLDEN=1 cargo test -p bridge --test golden --test heldout
+//! XMOTION_UPDATE_GOLDEN=1 cargo test -p bridge --no-fail-fast --test golden --test heldout
 //! ```
 
 mod common;
