@@ -671,6 +671,42 @@ fn a_seat_still_moving_inside_the_tolerance_is_not_released() {
     assert!(b.step(|i| i.shutdown = true).parked);
 }
 
+/// The turntable's own step: a turntable creeping at 0.2 mrad a status
+/// (under `SETTLED_STEP_TURNTABLE_RAD`, far over the sliders' 20 µm) inside
+/// its window counts as still, and the seat is released after the run of
+/// settled statuses.
+#[test]
+fn a_turntable_creeping_under_its_own_step_is_still() {
+    use bridge::servo::supervisor::{
+        SETTLED_STATUSES, SETTLED_STEP_SLIDER_M, SETTLED_STEP_TURNTABLE_RAD, SETTLED_TURNTABLE_RAD,
+    };
+    let step = 2e-4;
+    assert!(step < SETTLED_STEP_TURNTABLE_RAD && step > SETTLED_STEP_SLIDER_M);
+    let mut b = Bench::new();
+    b.engage();
+    b.lag = [0.0, 0.0, 0.9 * SETTLED_TURNTABLE_RAD];
+    for _ in 0..20_000 {
+        assert!(!b.step(|i| i.shutdown = true).parked);
+        let at = b.outs.last().unwrap().position;
+        if b.sup.state() == S::Parking && (0..3).all(|i| (at[i] - b.cfg.park[i]).abs() < 1e-12) {
+            break;
+        }
+    }
+    b.assert_at(b.cfg.park);
+    let mut released = None;
+    for k in 0..SETTLED_STATUSES + 2 {
+        b.lag[2] -= step;
+        if b.step(|i| i.shutdown = true).parked {
+            released = Some(k);
+            break;
+        }
+    }
+    assert!(
+        released.is_some(),
+        "never released while creeping at {step} rad a status"
+    );
+}
+
 // ---- The ride's states (docs/design.md §10.6): pause, resume, the washout
 // request and the feed-lost hold. `tests/supervisor.rs` never enters them.
 
