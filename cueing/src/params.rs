@@ -542,6 +542,20 @@ fn unit_fraction(field: &'static str, v: f64) -> Result<(), ParamError> {
     }
 }
 
+/// A first-order return's frequency (rad/s), integrated once per step of
+/// `period` s: above `1 / period` it would cross home in one step.
+fn per_step_return(field: &'static str, freq: f64, period: f64) -> Result<(), ParamError> {
+    if freq * period > 1.0 {
+        Err(ParamError::Invalid {
+            field,
+            value: freq,
+            reason: "must be at most 1 / period_s",
+        })
+    } else {
+        Ok(())
+    }
+}
+
 fn nyquist(field: &'static str, omega: f64, period: f64) -> Result<(), ParamError> {
     if omega * period < std::f64::consts::PI * 0.999 {
         Ok(())
@@ -648,14 +662,7 @@ impl CueingParams {
         non_negative("perceptual.dead_band_rad_s", pw.dead_band_rad_s)?;
         positive("perceptual.excursion_rad", pw.excursion_rad)?;
         positive("perceptual.return_freq_rad_s", pw.return_freq_rad_s)?;
-        if pw.return_freq_rad_s * t > 1.0 {
-            // The return is integrated per step: above 1/T it would cross home.
-            return Err(ParamError::Invalid {
-                field: "perceptual.return_freq_rad_s",
-                value: pw.return_freq_rad_s,
-                reason: "must be at most 1 / period_s",
-            });
-        }
+        per_step_return("perceptual.return_freq_rad_s", pw.return_freq_rad_s, t)?;
         positive("perceptual.return_rate_rad_s", pw.return_rate_rad_s)?;
         let tr = &self.tilt_return;
         non_negative("tilt_return.force_weight", tr.force_weight)?;
@@ -699,14 +706,7 @@ impl CueingParams {
             });
         }
         positive("yaw_follow.return_freq_rad_s", yf.return_freq_rad_s)?;
-        if yf.return_freq_rad_s * t > 1.0 {
-            // The return is integrated per step: above 1/T it would cross home.
-            return Err(ParamError::Invalid {
-                field: "yaw_follow.return_freq_rad_s",
-                value: yf.return_freq_rad_s,
-                reason: "must be at most 1 / period_s",
-            });
-        }
+        per_step_return("yaw_follow.return_freq_rad_s", yf.return_freq_rad_s, t)?;
         Ok(())
     }
 }
