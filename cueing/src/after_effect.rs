@@ -88,7 +88,7 @@ impl AfterEffect {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::{Algorithm, CueingParams, FullTiltParams};
+    use crate::params::{Algorithm, CueingParams};
 
     #[test]
     fn a_seat_on_its_target_leaves_the_target_alone() {
@@ -143,18 +143,8 @@ mod tests {
     #[test]
     fn roma_chain_tilts_through_home_after_a_held_braking_and_clwf_does_not() {
         let run = |alg: Algorithm, gain: f64| {
-            let mut p = CueingParams {
-                algorithm: alg,
-                ..CueingParams::default()
-            };
-            p.tilt.rate_limit_rad_s = 2f64.to_radians();
-            p.full_tilt = FullTiltParams {
-                enabled: true,
-                pitch_scale: 0.65,
-                after_effect_gain: gain,
-                max_lead_rad: Some(0.001),
-                ..FullTiltParams::default()
-            };
+            let mut p = crate::tilt_lead::tests::braking_params(alg, Some(0.001));
+            p.full_tilt.after_effect_gain = gain;
             p.tilt_return.enabled = true;
             crate::tilt_lead::tests::held_braking(&p, 0.1)
                 .iter()

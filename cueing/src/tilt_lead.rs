@@ -92,6 +92,13 @@ pub(crate) mod tests {
     /// [`held_braking`] with the full tilt of scale 0.65 and the lead limit
     /// `lead`, for `alg`.
     fn braking(alg: Algorithm, lead: Option<f64>, hold: f64) -> Vec<(f64, f64)> {
+        held_braking(&braking_params(alg, lead), hold)
+    }
+
+    /// The parameters of these tests: `alg` with a 2°/s tilt rate and the
+    /// full tilt of scale 0.65 with the lead limit `lead`. Shared with
+    /// `after_effect`'s tests.
+    pub(crate) fn braking_params(alg: Algorithm, lead: Option<f64>) -> CueingParams {
         let mut p = CueingParams {
             algorithm: alg,
             ..CueingParams::default()
@@ -103,7 +110,7 @@ pub(crate) mod tests {
             max_lead_rad: lead,
             ..FullTiltParams::default()
         };
-        held_braking(&p, hold)
+        p
     }
 
     #[test]
